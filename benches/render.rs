@@ -1,0 +1,2 @@
+//! Benchmarks of the `render` crate (placeholder until its issue lands).
+fn main() {}

@@ -1,0 +1,2 @@
+//! Benchmarks of the `sim` crate (placeholder until its issue lands).
+fn main() {}

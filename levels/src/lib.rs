@@ -1,0 +1,26 @@
+//! Sokoban for mujoban-rs: the grid and its rules, level files, the Boxoban collection, the
+//! level generator of the paper, and an optimal solver (the oracle planner).
+//!
+//! How the types connect: a [`Level`] is a static [`Grid`] (walls, targets) plus a starting
+//! [`State`] (player, boxes), validated once when parsed ([`parse_levels`]), loaded
+//! ([`Collection`]) or generated ([`generate`]). [`rules::apply`] moves a [`State`] on its
+//! [`Grid`]; [`SokobanEnv`] wraps that as a fast abstract environment with the reward of the
+//! physical world; [`solve`] finds a push-optimal solution.
+//!
+//! This crate knows nothing of physics, pixels or tensors.
+
+pub mod bits;
+pub mod direction;
+pub mod error;
+pub mod grid;
+pub mod level;
+pub mod rules;
+pub mod text;
+
+pub use bits::{Bits, MAX_CELLS};
+pub use direction::{Action, Direction};
+pub use error::{Error, InvalidLevel, Result};
+pub use grid::{Grid, State};
+pub use level::Level;
+pub use rules::{Outcome, RewardConfig};
+pub use text::{NamedLevel, parse_level, parse_levels};

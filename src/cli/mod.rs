@@ -1,0 +1,6 @@
+//! One module per subcommand.
+
+pub mod demo;
+pub mod levels;
+pub mod render;
+pub mod rollout;

@@ -1,0 +1,33 @@
+//! `mujoban`: the command-line program of mujoban-rs.
+
+mod cli;
+
+use clap::{Parser, Subcommand};
+
+/// Physically embedded Sokoban (peg Mujoban) and its modular RL agent.
+#[derive(Parser)]
+#[command(name = "mujoban", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Sokoban levels: generate, solve, show.
+    Levels(cli::levels::Args),
+    /// Run episodes of the physical world with a simple policy and report returns and speed.
+    Rollout(cli::rollout::Args),
+    /// Render the first-person and top-down views of a level to PNG files.
+    Render(cli::render::Args),
+}
+
+fn main() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Some(Command::Levels(args)) => cli::levels::run(args),
+        Some(Command::Rollout(args)) => cli::rollout::run(args),
+        Some(Command::Render(args)) => cli::render::run(args),
+        None => cli::demo::run(),
+    }
+}
