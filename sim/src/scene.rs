@@ -113,7 +113,7 @@ pub const FLOOR_LOOKS: u8 = 6;
 ///
 /// Static shapes (floor, walls, pegs) do not change during an episode; `static_version`
 /// changes whenever they do, so a renderer may cache their geometry.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Scene {
     /// Shapes that never move in the episode: floor, walls, pegs.
     pub static_shapes: Vec<Shape>,
