@@ -10,11 +10,19 @@
 //! This crate knows nothing of physics, pixels or tensors.
 
 pub mod bits;
+pub mod collection;
+pub mod deadlock;
+pub mod difficulty;
+pub mod distance;
 pub mod direction;
+pub mod env;
 pub mod error;
+pub mod generator;
 pub mod grid;
+mod hash;
 pub mod level;
 pub mod rules;
+pub mod solver;
 pub mod text;
 
 pub use bits::{Bits, MAX_CELLS};
@@ -24,3 +32,8 @@ pub use grid::{Grid, State};
 pub use level::Level;
 pub use rules::{Outcome, RewardConfig};
 pub use text::{NamedLevel, parse_level, parse_levels};
+pub use solver::{Solution, SolverConfig, solve};
+pub use difficulty::Difficulty;
+pub use generator::{GeneratorConfig, generate, generate_with};
+pub use collection::{BOXOBAN_DIR_VAR, Collection};
+pub use env::{LevelSource, SokobanEnv, SokobanEnvConfig};
