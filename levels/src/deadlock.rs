@@ -23,16 +23,27 @@ pub fn is_freeze_deadlock(grid: &Grid, dead: &Bits, boxes: &Bits, cell: usize) -
     // (e.g. completing a 2x2 block of boxes).
     Direction::ALL.iter().any(|&d| {
         grid.neighbour(cell, d).is_some_and(|n| {
-            boxes.contains(n)
-                && !grid.is_target(n)
-                && frozen(grid, dead, boxes, n, &mut Bits::default())
+            boxes.contains(n) && !grid.is_target(n) && frozen(grid, dead, boxes, n, &mut Bits::default())
         })
     })
 }
 
 fn frozen(grid: &Grid, dead: &Bits, boxes: &Bits, cell: usize, as_wall: &mut Bits) -> bool {
-    blocked(grid, dead, boxes, cell, [Direction::West, Direction::East], as_wall)
-        && blocked(grid, dead, boxes, cell, [Direction::North, Direction::South], as_wall)
+    blocked(
+        grid,
+        dead,
+        boxes,
+        cell,
+        [Direction::West, Direction::East],
+        as_wall,
+    ) && blocked(
+        grid,
+        dead,
+        boxes,
+        cell,
+        [Direction::North, Direction::South],
+        as_wall,
+    )
 }
 
 fn blocked(

@@ -83,7 +83,11 @@ impl FromStr for Difficulty {
             "hard" => Ok(Difficulty::Hard),
             other => other
                 .parse::<u8>()
-                .map_err(|_| Error::Generator(format!("unknown difficulty {other:?}: use 1-5, easy, medium or hard")))
+                .map_err(|_| {
+                    Error::Generator(format!(
+                        "unknown difficulty {other:?}: use 1-5, easy, medium or hard"
+                    ))
+                })
                 .and_then(Difficulty::from_number),
         }
     }

@@ -38,8 +38,12 @@ impl PushDistances {
             while let Some(b) = queue.pop_front() {
                 for dir in Direction::ALL {
                     // Pull the box from b to b + d: the player stands on b + d and steps to b + 2d.
-                    let Some(to) = grid.neighbour(b, dir) else { continue };
-                    let Some(stand) = grid.neighbour(to, dir) else { continue };
+                    let Some(to) = grid.neighbour(b, dir) else {
+                        continue;
+                    };
+                    let Some(stand) = grid.neighbour(to, dir) else {
+                        continue;
+                    };
                     if grid.is_wall(to) || grid.is_wall(stand) || row[to] != UNREACHABLE {
                         continue;
                     }
@@ -92,7 +96,10 @@ mod tests {
         let g = level.grid();
         let d = PushDistances::new(g);
         for (r, c) in [(1, 1), (1, 4), (3, 1), (3, 4)] {
-            assert!(d.dead_squares().contains(g.index(r, c)), "corner ({r},{c}) is dead");
+            assert!(
+                d.dead_squares().contains(g.index(r, c)),
+                "corner ({r},{c}) is dead"
+            );
         }
         assert!(!d.dead_squares().contains(g.index(2, 2)));
         assert_eq!(d.get(0, g.index(2, 2)), 2);

@@ -182,7 +182,10 @@ mod tests {
 
     fn env(text: &str, max_steps: Option<u32>) -> SokobanEnv {
         let level: Level = text.parse().unwrap();
-        let config = SokobanEnvConfig { max_steps, ..Default::default() };
+        let config = SokobanEnvConfig {
+            max_steps,
+            ..Default::default()
+        };
         SokobanEnv::new(LevelSource::Fixed(Arc::new(level)), config).unwrap()
     }
 
@@ -198,7 +201,11 @@ mod tests {
             last = Some(s);
         }
         let nonzero: Vec<f32> = rewards.into_iter().filter(|&r| r != 0.0).collect();
-        assert_eq!(nonzero, vec![1.0, -1.0, 1.0, 11.0], "on, off, on again, last box solves");
+        assert_eq!(
+            nonzero,
+            vec![1.0, -1.0, 1.0, 11.0],
+            "on, off, on again, last box solves"
+        );
         assert!(last.unwrap().solved && e.is_solved());
     }
 

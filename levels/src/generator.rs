@@ -89,13 +89,24 @@ impl GeneratorConfig {
     fn validate(&self) -> Result<()> {
         let bad = |m: String| Err(Error::Generator(m));
         if self.width < 4 || self.height < 4 || self.width * self.height > crate::MAX_CELLS {
-            return bad(format!("grid {}x{} must be at least 4x4 and at most {} cells", self.width, self.height, crate::MAX_CELLS));
+            return bad(format!(
+                "grid {}x{} must be at least 4x4 and at most {} cells",
+                self.width,
+                self.height,
+                crate::MAX_CELLS
+            ));
         }
         if self.boxes == 0 || self.boxes + 1 >= (self.width - 2) * (self.height - 2) {
-            return bad(format!("{} boxes do not fit a {}x{} grid", self.boxes, self.width, self.height));
+            return bad(format!(
+                "{} boxes do not fit a {}x{} grid",
+                self.boxes, self.width, self.height
+            ));
         }
         if !(0.0..=1.0).contains(&self.p_change_direction) {
-            return bad(format!("p_change_direction {} is not a probability", self.p_change_direction));
+            return bad(format!(
+                "p_change_direction {} is not a probability",
+                self.p_change_direction
+            ));
         }
         if let Some((w, h)) = self.pad_to
             && (w < self.width || h < self.height)
@@ -121,7 +132,9 @@ pub fn generate_with(config: &GeneratorConfig, seed: u64) -> Result<Level> {
     let rounds = config.max_rounds;
     for _ in 0..rounds {
         for _ in 0..config.topology_tries {
-            let Some(level) = attempt(config, &mut rng)? else { continue };
+            let Some(level) = attempt(config, &mut rng)? else {
+                continue;
+            };
             let level = match config.pad_to {
                 Some((w, h)) => level.padded(w, h)?,
                 None => level,
@@ -232,7 +245,14 @@ impl<'a> ReversePlay<'a> {
         self.dfs(player, &mut boxes, 0, None, 0);
     }
 
-    fn dfs(&mut self, player: usize, boxes: &mut Vec<usize>, swaps: usize, last: Option<usize>, depth: usize) {
+    fn dfs(
+        &mut self,
+        player: usize,
+        boxes: &mut Vec<usize>,
+        swaps: usize,
+        last: Option<usize>,
+        depth: usize,
+    ) {
         if depth + 1 >= self.max_depth || self.explored.len() >= self.max_states {
             return;
         }
@@ -255,7 +275,12 @@ impl<'a> ReversePlay<'a> {
             }
         }
         // Pulls first, then plain moves, each in the order N, S, W, E (gym-sokoban's order).
-        const ORDER: [Direction; 4] = [Direction::North, Direction::South, Direction::West, Direction::East];
+        const ORDER: [Direction; 4] = [
+            Direction::North,
+            Direction::South,
+            Direction::West,
+            Direction::East,
+        ];
         for pull in [true, false] {
             for dir in ORDER {
                 let next = self.grid.neighbour(player, dir).expect("enclosed");
@@ -263,7 +288,11 @@ impl<'a> ReversePlay<'a> {
                     continue;
                 }
                 let behind = self.grid.neighbour(player, dir.opposite()).expect("enclosed");
-                let pulled = if pull { boxes.iter().position(|&b| b == behind) } else { None };
+                let pulled = if pull {
+                    boxes.iter().position(|&b| b == behind)
+                } else {
+                    None
+                };
                 match pulled {
                     Some(id) => {
                         boxes[id] = player;
@@ -299,9 +328,16 @@ mod tests {
 
     #[test]
     fn bad_parameters_are_errors() {
-        let config = GeneratorConfig { boxes: 0, ..GeneratorConfig::default() };
+        let config = GeneratorConfig {
+            boxes: 0,
+            ..GeneratorConfig::default()
+        };
         assert!(matches!(generate_with(&config, 1), Err(Error::Generator(_))));
-        let config = GeneratorConfig { width: 12, pad_to: Some((10, 10)), ..GeneratorConfig::default() };
+        let config = GeneratorConfig {
+            width: 12,
+            pad_to: Some((10, 10)),
+            ..GeneratorConfig::default()
+        };
         assert!(generate_with(&config, 1).is_err());
     }
 }

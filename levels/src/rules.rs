@@ -131,7 +131,13 @@ mod tests {
     fn single_push_moves_box_and_player() {
         let (grid, mut s) = state_of("######\n#@$ .#\n######");
         let out = apply_move(&grid, &mut s, Direction::East);
-        assert_eq!(out, Outcome::Pushed { from: grid.index(1, 2), to: grid.index(1, 3) });
+        assert_eq!(
+            out,
+            Outcome::Pushed {
+                from: grid.index(1, 2),
+                to: grid.index(1, 3)
+            }
+        );
         assert_eq!(s.player, grid.index(1, 2));
         assert!(!is_solved(&grid, &s));
         apply_move(&grid, &mut s, Direction::East);

@@ -185,7 +185,10 @@ mod tests {
         }
         assert!(matches!(
             ALL_SYMBOLS.parse::<Level>(),
-            Err(Error::InvalidAt { error: InvalidLevel::ManyPlayers(2), .. })
+            Err(Error::InvalidAt {
+                error: InvalidLevel::ManyPlayers(2),
+                ..
+            })
         ));
     }
 
@@ -193,7 +196,12 @@ mod tests {
     fn unknown_character_names_line_and_column() {
         let err = parse_levels("; 0\n#####\n#@$x#\n#####\n", "f.txt").unwrap_err();
         match err {
-            Error::UnknownChar { line, column, ch, ref source_name } => {
+            Error::UnknownChar {
+                line,
+                column,
+                ch,
+                ref source_name,
+            } => {
                 assert_eq!((line, column, ch, source_name.as_str()), (3, 4, 'x', "f.txt"));
             }
             other => panic!("unexpected {other}"),
@@ -207,10 +215,16 @@ mod tests {
     #[test]
     fn rejects_count_mismatch_no_player_and_open_levels() {
         let cases = [
-            ("#####\n#@$$#\n#.  #\n#####", InvalidLevel::CountMismatch { boxes: 2, targets: 1 }),
+            (
+                "#####\n#@$$#\n#.  #\n#####",
+                InvalidLevel::CountMismatch { boxes: 2, targets: 1 },
+            ),
             ("#####\n# $.#\n#####", InvalidLevel::NoPlayer),
             ("#####\n#@  #\n#####", InvalidLevel::NoBoxes),
-            ("#####\n#@$. \n#####", InvalidLevel::NotEnclosed { row: 1, col: 1 }),
+            (
+                "#####\n#@$. \n#####",
+                InvalidLevel::NotEnclosed { row: 1, col: 1 },
+            ),
         ];
         for (text, want) in cases {
             match parse_levels(text, "t") {

@@ -56,24 +56,44 @@ enum Command {
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
     match args.command {
-        Command::Generate { difficulty, count, seed } => {
+        Command::Generate {
+            difficulty,
+            count,
+            seed,
+        } => {
             let levels: Vec<_> = (0..count as u64)
                 .into_par_iter()
                 .map(|i| generate(difficulty, seed + i))
                 .collect::<Result<_, _>>()?;
             for (i, level) in levels.iter().enumerate() {
-                println!("; {} (difficulty {difficulty}, seed {})\n{level}\n", i, seed + i as u64);
+                println!(
+                    "; {} (difficulty {difficulty}, seed {})\n{level}\n",
+                    i,
+                    seed + i as u64
+                );
             }
             Ok(())
         }
-        Command::Solve { path, time_limit, max_nodes, moves } => {
-            let config = SolverConfig { max_nodes, time_limit: Duration::from_secs_f64(time_limit) };
+        Command::Solve {
+            path,
+            time_limit,
+            max_nodes,
+            moves,
+        } => {
+            let config = SolverConfig {
+                max_nodes,
+                time_limit: Duration::from_secs_f64(time_limit),
+            };
             solve_all(&read_levels(&path)?, &config, moves)
         }
         Command::Show { path, index } => {
             let levels = read_levels(&path)?;
             let Some(named) = levels.get(index) else {
-                bail!("{} holds {} levels; index {index} is out of range", path.display(), levels.len());
+                bail!(
+                    "{} holds {} levels; index {index} is out of range",
+                    path.display(),
+                    levels.len()
+                );
             };
             if let Some(name) = &named.name {
                 println!("; {name}");
@@ -119,7 +139,9 @@ fn read_levels(path: &Path) -> Result<Vec<NamedLevel>> {
 
 fn solve_all(levels: &[NamedLevel], config: &SolverConfig, moves: bool) -> Result<()> {
     let bar = ProgressBar::new(levels.len() as u64);
-    bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} levels, {elapsed} (eta {eta})")?);
+    bar.set_style(ProgressStyle::with_template(
+        "{bar:40} {pos}/{len} levels, {elapsed} (eta {eta})",
+    )?);
     let t0 = Instant::now();
     let reports: Vec<_> = levels
         .par_iter()
@@ -140,8 +162,17 @@ fn solve_all(levels: &[NamedLevel], config: &SolverConfig, moves: bool) -> Resul
         match &report.outcome {
             Outcome::Solved(s) => {
                 solved += 1;
-                let lurd = if moves { format!(" {}", s.lurd()) } else { String::new() };
-                println!("{name}: solved, {} pushes, {} moves, {ms:.2} ms, {} nodes{lurd}", s.pushes, s.moves.len(), report.expanded);
+                let lurd = if moves {
+                    format!(" {}", s.lurd())
+                } else {
+                    String::new()
+                };
+                println!(
+                    "{name}: solved, {} pushes, {} moves, {ms:.2} ms, {} nodes{lurd}",
+                    s.pushes,
+                    s.moves.len(),
+                    report.expanded
+                );
             }
             Outcome::Unsolvable => {
                 unsolvable += 1;
@@ -149,7 +180,10 @@ fn solve_all(levels: &[NamedLevel], config: &SolverConfig, moves: bool) -> Resul
             }
             Outcome::NodeLimit | Outcome::TimeLimit => {
                 out_of_budget += 1;
-                println!("{name}: out of budget ({:?}) after {ms:.2} ms, {} nodes", report.outcome, report.expanded);
+                println!(
+                    "{name}: out of budget ({:?}) after {ms:.2} ms, {} nodes",
+                    report.outcome, report.expanded
+                );
             }
         }
     }

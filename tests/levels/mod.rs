@@ -1,1 +1,5 @@
 //! Integration tests of the `levels` crate.
+
+mod boxoban;
+mod generator;
+mod solver;

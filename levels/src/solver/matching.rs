@@ -140,7 +140,13 @@ mod tests {
             let m: Vec<Vec<u32>> = (0..n)
                 .map(|_| {
                     (0..n)
-                        .map(|_| if next() % 5 == 0 { INFINITE } else { (next() % 20) as u32 })
+                        .map(|_| {
+                            if next() % 5 == 0 {
+                                INFINITE
+                            } else {
+                                (next() % 20) as u32
+                            }
+                        })
                         .collect()
                 })
                 .collect();

@@ -69,7 +69,14 @@ impl Solver {
         };
         let dead = *self.dist.dead_squares();
         if start.boxes == *grid.targets() {
-            return report(Outcome::Solved(Solution { moves: vec![], pushes: 0 }), 0, 1);
+            return report(
+                Outcome::Solved(Solution {
+                    moves: vec![],
+                    pushes: 0,
+                }),
+                0,
+                1,
+            );
         }
         box_list.extend(start.boxes.iter());
         let Some(h0) = self.bound(&mut matcher, &box_list) else {
@@ -99,7 +106,10 @@ impl Solver {
                 continue;
             }
             let reach = grid.flood(node.player as usize, &node.boxes);
-            if seen.get(&(node.boxes, first(&reach))).is_some_and(|&best| best < g) {
+            if seen
+                .get(&(node.boxes, first(&reach)))
+                .is_some_and(|&best| best < g)
+            {
                 continue;
             }
             expanded += 1;
@@ -133,7 +143,9 @@ impl Solver {
                     }
                     box_list.clear();
                     box_list.extend(boxes.iter());
-                    let Some(h) = self.bound(&mut matcher, &box_list) else { continue };
+                    let Some(h) = self.bound(&mut matcher, &box_list) else {
+                        continue;
+                    };
                     seen.insert(key, child_g);
                     nodes.push(Node {
                         boxes,
@@ -169,8 +181,18 @@ impl Solver {
         let mut state = *start;
         for pair in chain.windows(2) {
             let (before, after) = (pair[0], pair[1]);
-            let moved_from = before.boxes.and_not(&after.boxes).iter().next().expect("one box moved");
-            let moved_to = after.boxes.and_not(&before.boxes).iter().next().expect("one box moved");
+            let moved_from = before
+                .boxes
+                .and_not(&after.boxes)
+                .iter()
+                .next()
+                .expect("one box moved");
+            let moved_to = after
+                .boxes
+                .and_not(&before.boxes)
+                .iter()
+                .next()
+                .expect("one box moved");
             let dir = Direction::ALL
                 .into_iter()
                 .find(|&d| grid.neighbour(moved_from, d) == Some(moved_to))
@@ -256,6 +278,9 @@ mod tests {
     #[test]
     fn reports_unsolvable_without_panicking() {
         let level: Level = "######\n#@ $.#\n#$  .#\n######".parse().unwrap();
-        assert_eq!(solve(&level, &SolverConfig::default()).outcome, Outcome::Unsolvable);
+        assert_eq!(
+            solve(&level, &SolverConfig::default()).outcome,
+            Outcome::Unsolvable
+        );
     }
 }
