@@ -260,7 +260,7 @@ impl<'a> ReversePlay<'a> {
         if !self.explored.insert((player as u16, set)) {
             return;
         }
-        let on_target = set.and(self.grid.targets()).len() > 0;
+        let on_target = !set.and(self.grid.targets()).is_empty();
         if !on_target {
             let displacement: usize = boxes
                 .iter()

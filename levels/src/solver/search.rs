@@ -82,7 +82,7 @@ impl Solver {
         let Some(h0) = self.bound(&mut matcher, &box_list) else {
             return report(Outcome::Unsolvable, 0, 1);
         };
-        if start.boxes.and_not(grid.targets()).and(&dead).len() > 0 {
+        if !start.boxes.and_not(grid.targets()).and(&dead).is_empty() {
             return report(Outcome::Unsolvable, 0, 1);
         }
 
@@ -116,7 +116,7 @@ impl Solver {
             if expanded > config.max_nodes {
                 return report(Outcome::NodeLimit, expanded - 1, nodes.len());
             }
-            if expanded % 1024 == 0 && t0.elapsed() > config.time_limit {
+            if expanded.is_multiple_of(1024) && t0.elapsed() > config.time_limit {
                 return report(Outcome::TimeLimit, expanded, nodes.len());
             }
             for b in node.boxes.iter() {
