@@ -20,6 +20,10 @@ enum Command {
     Rollout(cli::rollout::Args),
     /// Render the first-person and top-down views of a level to PNG files.
     Render(cli::render::Args),
+    /// Evaluate an agent with the paper's protocol (success rates, rewards, failure kinds).
+    Eval(cli::eval::Args),
+    /// Record one episode of an agent as a GIF (first-person and top-down views).
+    Episode(cli::episode::Args),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -28,6 +32,8 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Levels(args)) => cli::levels::run(args),
         Some(Command::Rollout(args)) => cli::rollout::run(args),
         Some(Command::Render(args)) => cli::render::run(args),
+        Some(Command::Eval(args)) => cli::eval::run(args),
+        Some(Command::Episode(args)) => cli::episode::run(args),
         None => cli::demo::run(),
     }
 }

@@ -1,42 +1,29 @@
-//! The main job on built-in defaults: a medium (difficulty 4) level generated, solved by the
-//! oracle planner and replayed move by move under the Sokoban rules.
+//! The main job on built-in defaults: the classical agent (true abstract state, the solver as
+//! planner, the scripted controller) solves one medium (difficulty 4) level in the physical
+//! peg world; the episode is written to `out/demo.gif` and summarised.
 
-use anyhow::{Result, bail};
-use mujoban_levels::rules::{Outcome, apply_move};
-use mujoban_levels::{Difficulty, SolverConfig, generate, solve};
+use crate::cli::episode::{print_summary, record};
+use anyhow::Result;
+use mujoban_agent::classical_agent;
+use std::path::Path;
+use std::time::Instant;
 
-/// Seed of the demo level.
-const DEMO_SEED: u64 = 2020;
+/// Difficulty of the demo level (medium).
+const DEMO_DIFFICULTY: u8 = 4;
+/// Seed of the demo episode.
+const DEMO_SEED: u64 = 3;
+/// Where the video goes.
+const DEMO_GIF: &str = "out/demo.gif";
 
 /// Runs the demo.
 pub fn run() -> Result<()> {
-    let level = generate(Difficulty::Medium, DEMO_SEED)?;
     println!(
-        "mujoban demo: difficulty {} level, seed {DEMO_SEED}\n{level}\n",
-        Difficulty::Medium
+        "mujoban demo: the classical agent on a difficulty-{DEMO_DIFFICULTY} level (seed {DEMO_SEED}) of the peg world"
     );
-    let report = solve(&level, &SolverConfig::default());
-    let Some(solution) = report.solution() else {
-        bail!("the solver did not solve the demo level: {:?}", report.outcome);
-    };
-    println!(
-        "solved in {:.2} ms ({} push states expanded): {} pushes, {} moves\n{}\n",
-        report.elapsed.as_secs_f64() * 1e3,
-        report.expanded,
-        solution.pushes,
-        solution.moves.len(),
-        solution.lurd()
-    );
-    let mut state = *level.state();
-    for &d in &solution.moves {
-        if apply_move(level.grid(), &mut state, d) == Outcome::Blocked {
-            bail!("the solution replays a blocked move");
-        }
-    }
-    println!(
-        "final position (replayed under the rules):\n{}",
-        level.with_state(state)
-    );
-    println!("\nnext: `mujoban levels --help`, `mujoban rollout --help`, `mujoban render --help`");
+    let t0 = Instant::now();
+    let out = Path::new(DEMO_GIF);
+    let summary = record(Box::new(classical_agent()), DEMO_DIFFICULTY, DEMO_SEED, out, 160, 2, 240.0)?;
+    print_summary(&summary, out, t0.elapsed().as_secs_f64());
+    println!("\nmore: `mujoban --help` (levels, rollout, render, eval, episode)");
     Ok(())
 }

@@ -1,6 +1,9 @@
 //! One module per subcommand.
 
 pub mod demo;
+pub mod episode;
+pub mod eval;
 pub mod levels;
 pub mod render;
 pub mod rollout;
+pub mod video;

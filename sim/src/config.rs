@@ -1,0 +1,241 @@
+//! Environment configuration: plain serde structs with defaults, validated once into
+//! [`Error::InvalidConfig`].
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// Control step of the original (WORLD.md section 6), seconds.
+pub const CONTROL_DT: f32 = 0.05;
+/// Training time limit: 45 s of 0.05 s steps (WORLD.md section 6).
+pub const TRAIN_TIME_LIMIT: u32 = 900;
+/// Evaluation time limit: 240 s of 0.05 s steps (WORLD.md section 6).
+pub const EVAL_TIME_LIMIT: u32 = 4800;
+/// Default physics substep, seconds (1/60 s, 3 substeps per control step): the largest that
+/// passes the fidelity tests with [`DEFAULT_SOLVER_ITERATIONS`] and
+/// [`DEFAULT_PGS_ITERATIONS`] (see `sim/README.md` for the trade-off table).
+pub const DEFAULT_SUBSTEP: f32 = 1.0 / 60.0;
+/// Default rapier solver iterations per substep.
+pub const DEFAULT_SOLVER_ITERATIONS: usize = 4;
+/// Default rapier internal PGS iterations per solver iteration.
+///
+/// Tuned: the ball (0.016 kg m^2) hangs on a 21 kg head through a joint while its contact
+/// friction drives the whole walker; rapier's projected Gauss-Seidel needs many sweeps to
+/// pass the drive through that badly conditioned chain. With too few, the full-throttle speed
+/// at 0.2 s falls 15-40% short of the original (table in `sim/README.md`).
+pub const DEFAULT_PGS_ITERATIONS: usize = 12;
+/// Side of the square arena every level is padded to, cells (WORLD.md section 10).
+pub const ARENA_SIZE: usize = 10;
+
+/// Which body the agent drives.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum WalkerKind {
+    /// dm_control's `RollingBallWithHead`: actions `[roll, steer]` (WORLD.md section 5).
+    #[default]
+    RollingBall,
+    /// `JumpingBallWithHead`: actions `[roll, steer, kick]`; the kick lets the ball hop.
+    JumpingBall,
+}
+
+/// Where the levels of the episodes come from.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LevelSource {
+    /// Generated levels of the paper's difficulty 1..=5, one per episode seed.
+    Generated {
+        /// Difficulty 1 (5x5, 1 box) to 5 (10x10, 4 boxes), WORLD.md section 10.
+        difficulty: u8,
+    },
+    /// A directory of Boxoban files; each episode samples one level from the episode seed.
+    Boxoban {
+        /// The directory (all files in it, sorted by name, are read).
+        dir: PathBuf,
+    },
+    /// A file of one or more levels in Sokoban text format; one is sampled per episode.
+    File {
+        /// The file.
+        path: PathBuf,
+    },
+    /// Levels given as text (several separated by blank lines); one is sampled per episode.
+    Inline {
+        /// The level text.
+        text: String,
+    },
+}
+
+impl Default for LevelSource {
+    fn default() -> Self {
+        LevelSource::Generated { difficulty: 5 }
+    }
+}
+
+/// Physics parameters of the world (rapier3d).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PhysicsConfig {
+    /// Physics substep, seconds (default [`DEFAULT_SUBSTEP`]); the control step must be an
+    /// integer multiple of it.
+    pub substep: f32,
+    /// Rapier solver iterations per substep (default [`DEFAULT_SOLVER_ITERATIONS`] = 4).
+    pub solver_iterations: usize,
+    /// Rapier internal PGS iterations per solver iteration (default
+    /// [`DEFAULT_PGS_ITERATIONS`] = 12).
+    pub pgs_iterations: usize,
+    /// Whether bodies at rest may sleep (default true; a large speed-up, no effect on results
+    /// other than skipping bodies that do not move).
+    pub sleeping: bool,
+}
+
+impl Default for PhysicsConfig {
+    fn default() -> Self {
+        PhysicsConfig {
+            substep: DEFAULT_SUBSTEP,
+            solver_iterations: DEFAULT_SOLVER_ITERATIONS,
+            pgs_iterations: DEFAULT_PGS_ITERATIONS,
+            sleeping: true,
+        }
+    }
+}
+
+/// Everything that defines an environment; validated by [`EnvConfig::validate`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct EnvConfig {
+    /// The walker (default [`WalkerKind::RollingBall`]).
+    pub walker: WalkerKind,
+    /// Whether the 81 grid pegs are present (default true: the "peg" Mujoban).
+    pub pegs: bool,
+    /// Where levels come from (default generated difficulty 5).
+    pub level: LevelSource,
+    /// Control step, seconds (default [`CONTROL_DT`] = 0.05).
+    pub control_dt: f32,
+    /// Episode length limit in control steps, a truncation (default [`TRAIN_TIME_LIMIT`] =
+    /// 900; [`EVAL_TIME_LIMIT`] = 4800 for evaluation).
+    pub time_limit: u32,
+    /// A box activates a pad when its centre is within this distance of the pad centre in both
+    /// x and y, metres (default 0.1, WORLD.md section 4).
+    pub pad_tolerance: f32,
+    /// Physics parameters (default [`PhysicsConfig::default`]).
+    pub physics: PhysicsConfig,
+    /// Heading at spawn, radians (face direction in world xy, 0 = +x); `None` (the default)
+    /// draws it uniformly in [-pi, pi) from the episode seed, as the original does.
+    pub spawn_yaw: Option<f32>,
+}
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        EnvConfig {
+            walker: WalkerKind::RollingBall,
+            pegs: true,
+            level: LevelSource::default(),
+            control_dt: CONTROL_DT,
+            time_limit: TRAIN_TIME_LIMIT,
+            pad_tolerance: 0.1,
+            physics: PhysicsConfig::default(),
+            spawn_yaw: None,
+        }
+    }
+}
+
+fn invalid(field: &'static str, value: impl ToString, reason: &'static str) -> Error {
+    Error::InvalidConfig {
+        field,
+        value: value.to_string(),
+        reason,
+    }
+}
+
+impl EnvConfig {
+    /// Checks every field's range; returns the number of substeps per control step.
+    pub fn validate(&self) -> Result<u32> {
+        let p = &self.physics;
+        if !(p.substep.is_finite() && p.substep > 0.0 && p.substep <= 0.05) {
+            return Err(invalid("physics.substep", p.substep, "must be in (0, 0.05] s"));
+        }
+        if !(self.control_dt.is_finite() && self.control_dt > 0.0 && self.control_dt <= 1.0) {
+            return Err(invalid("control_dt", self.control_dt, "must be in (0, 1] s"));
+        }
+        let ratio = self.control_dt / p.substep;
+        let n = ratio.round();
+        if (ratio - n).abs() > 1e-3 || n < 1.0 {
+            return Err(invalid(
+                "physics.substep",
+                p.substep,
+                "control_dt must be an integer multiple of the substep",
+            ));
+        }
+        if p.solver_iterations == 0 || p.solver_iterations > 64 {
+            return Err(invalid(
+                "physics.solver_iterations",
+                p.solver_iterations,
+                "must be in 1..=64",
+            ));
+        }
+        if p.pgs_iterations == 0 || p.pgs_iterations > 64 {
+            return Err(invalid(
+                "physics.pgs_iterations",
+                p.pgs_iterations,
+                "must be in 1..=64",
+            ));
+        }
+        if self.time_limit == 0 {
+            return Err(invalid("time_limit", self.time_limit, "must be at least 1 step"));
+        }
+        if !(self.pad_tolerance.is_finite() && (0.0..0.5).contains(&self.pad_tolerance)) {
+            return Err(invalid(
+                "pad_tolerance",
+                self.pad_tolerance,
+                "must be in [0, 0.5) m",
+            ));
+        }
+        if let Some(y) = self.spawn_yaw
+            && !y.is_finite()
+        {
+            return Err(invalid("spawn_yaw", y, "must be finite"));
+        }
+        if let LevelSource::Generated { difficulty } = self.level
+            && !(1..=5).contains(&difficulty)
+        {
+            return Err(invalid("level.difficulty", difficulty, "must be in 1..=5"));
+        }
+        Ok(n as u32)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_is_valid_with_an_integer_substep_ratio() {
+        let n = EnvConfig::default().validate().unwrap();
+        assert_eq!(n, 3);
+        assert!((n as f32 * DEFAULT_SUBSTEP - CONTROL_DT).abs() < 1e-6);
+    }
+
+    #[test]
+    fn bad_fields_are_typed_errors() {
+        let mut c = EnvConfig::default();
+        c.physics.substep = 0.03;
+        assert!(matches!(
+            c.validate(),
+            Err(Error::InvalidConfig {
+                field: "physics.substep",
+                ..
+            })
+        ));
+        let c = EnvConfig {
+            level: LevelSource::Generated { difficulty: 6 },
+            ..EnvConfig::default()
+        };
+        assert!(c.validate().is_err());
+        let c = EnvConfig {
+            time_limit: 0,
+            ..EnvConfig::default()
+        };
+        assert!(c.validate().is_err());
+        let c = EnvConfig {
+            pad_tolerance: f32::NAN,
+            ..EnvConfig::default()
+        };
+        assert!(c.validate().is_err());
+    }
+}

@@ -1,0 +1,334 @@
+//! Instructions and their goals.
+
+use super::D_TOL;
+use crate::config::ARENA_SIZE;
+use crate::observation::{ABSTRACT_CHANNELS, CH_BOX, CH_PLAYER, CH_WALL, Observation};
+use crate::world::cell_centre;
+use glam::Vec2;
+use mujoban_levels::Direction;
+use serde::{Deserialize, Serialize};
+
+/// One of the planner's five instructions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Instruction {
+    /// Move one cell north (row - 1, world +y).
+    North,
+    /// Move one cell east (column + 1, world +x).
+    East,
+    /// Move one cell south.
+    South,
+    /// Move one cell west.
+    West,
+    /// Stay on the current cell's centre.
+    Stay,
+}
+
+impl Instruction {
+    /// All five, in the index order used by networks (N, E, S, W, stay).
+    pub const ALL: [Instruction; 5] = [
+        Instruction::North,
+        Instruction::East,
+        Instruction::South,
+        Instruction::West,
+        Instruction::Stay,
+    ];
+
+    /// Index in [`Instruction::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The instruction with index `i`, if any.
+    pub fn from_index(i: usize) -> Option<Instruction> {
+        Instruction::ALL.get(i).copied()
+    }
+
+    /// The grid direction, `None` for stay.
+    pub fn direction(self) -> Option<Direction> {
+        match self {
+            Instruction::North => Some(Direction::North),
+            Instruction::East => Some(Direction::East),
+            Instruction::South => Some(Direction::South),
+            Instruction::West => Some(Direction::West),
+            Instruction::Stay => None,
+        }
+    }
+
+    /// The instruction for a grid direction.
+    pub fn from_direction(d: Direction) -> Instruction {
+        match d {
+            Direction::North => Instruction::North,
+            Direction::East => Instruction::East,
+            Direction::South => Instruction::South,
+            Direction::West => Instruction::West,
+        }
+    }
+}
+
+/// A box the instruction must push.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Push {
+    /// Index of the box in `Observation::box_poses`.
+    pub box_index: usize,
+    /// The cell the box must reach.
+    pub to_cell: (usize, usize),
+    /// Centre of that cell, world xy.
+    pub to: Vec2,
+}
+
+/// What completing an instruction means, fixed when it is issued.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Goal {
+    /// The instruction.
+    pub instruction: Instruction,
+    /// The walker's cell when the instruction was issued.
+    pub from_cell: (usize, usize),
+    /// The cell the walker must end on (the start cell if infeasible or stay).
+    pub cell: (usize, usize),
+    /// Centre of `cell`, world xy.
+    pub target: Vec2,
+    /// The box to push, if the move pushes one.
+    pub push: Option<Push>,
+    /// False if the move is impossible under the Sokoban rules (then: stay).
+    pub feasible: bool,
+}
+
+impl Goal {
+    /// The goal of `instruction` issued at the state of `obs` (its abstract state and box
+    /// poses; the grid is [`ARENA_SIZE`] square).
+    pub fn new(instruction: Instruction, obs: &Observation) -> Goal {
+        let n = ARENA_SIZE;
+        let at =
+            |r: usize, c: usize, ch: usize| obs.abstract_state[(r * n + c) * ABSTRACT_CHANNELS + ch] == 1;
+        let from_cell = (0..n * n)
+            .map(|i| (i / n, i % n))
+            .find(|&(r, c)| at(r, c, CH_PLAYER))
+            .unwrap_or((n / 2, n / 2));
+        let centre = |(r, c): (usize, usize)| cell_centre(r, c, n, n);
+        let stay = Goal {
+            instruction,
+            from_cell,
+            cell: from_cell,
+            target: centre(from_cell),
+            push: None,
+            feasible: instruction == Instruction::Stay,
+        };
+        let Some(dir) = instruction.direction() else {
+            return stay;
+        };
+        let step = |(r, c): (usize, usize)| {
+            let (dr, dc) = dir.delta();
+            let (nr, nc) = (r as isize + dr, c as isize + dc);
+            (nr >= 0 && nc >= 0 && (nr as usize) < n && (nc as usize) < n).then(|| (nr as usize, nc as usize))
+        };
+        let Some(next) = step(from_cell).filter(|&(r, c)| !at(r, c, CH_WALL)) else {
+            return stay;
+        };
+        let mut push = None;
+        if at(next.0, next.1, CH_BOX) {
+            let Some(beyond) = step(next).filter(|&(r, c)| !at(r, c, CH_WALL) && !at(r, c, CH_BOX)) else {
+                return stay;
+            };
+            let from = centre(next);
+            let box_index = obs
+                .box_poses
+                .iter()
+                .enumerate()
+                .min_by(|a, b| {
+                    let da = Vec2::new(a.1[0], a.1[1]).distance_squared(from);
+                    let db = Vec2::new(b.1[0], b.1[1]).distance_squared(from);
+                    da.total_cmp(&db)
+                })
+                .map(|(i, _)| i)
+                .expect("a box is on the abstract state");
+            push = Some(Push {
+                box_index,
+                to_cell: beyond,
+                to: centre(beyond),
+            });
+        }
+        Goal {
+            instruction,
+            from_cell,
+            cell: next,
+            target: centre(next),
+            push,
+            feasible: true,
+        }
+    }
+
+    /// Whether the goal holds: the walker within [`D_TOL`] of `target` and, for a push, the
+    /// box within [`D_TOL`] of its destination.
+    pub fn is_complete(&self, obs: &Observation) -> bool {
+        let walker = Vec2::new(obs.pose[0], obs.pose[1]);
+        if walker.distance(self.target) > D_TOL {
+            return false;
+        }
+        match self.push {
+            None => true,
+            Some(p) => {
+                let b = obs.box_poses[p.box_index];
+                Vec2::new(b[0], b[1]).distance(p.to) <= D_TOL
+            }
+        }
+    }
+
+    /// Unit world direction of the instructed move, zero for stay or infeasible.
+    pub fn heading(&self) -> Vec2 {
+        match (self.feasible, self.instruction.direction()) {
+            (true, Some(d)) => {
+                let (dr, dc) = d.delta();
+                Vec2::new(dc as f32, -dr as f32)
+            }
+            _ => Vec2::ZERO,
+        }
+    }
+}
+
+/// The controller's reward (AGENT.md section 2).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ControllerReward {
+    /// Reward when the instruction completes (default +4).
+    pub completion: f32,
+    /// Reward when it times out; the controller episode ends (default -5).
+    pub timeout: f32,
+    /// Penalty per (m/s) of walker speed against the instructed direction, per step
+    /// (default 0.01).
+    pub backwards: f32,
+}
+
+impl Default for ControllerReward {
+    fn default() -> Self {
+        ControllerReward {
+            completion: 4.0,
+            timeout: -5.0,
+            backwards: 0.01,
+        }
+    }
+}
+
+impl ControllerReward {
+    /// Reward of one control step under `goal`, given the walker's world velocity.
+    pub fn reward(&self, goal: &Goal, velocity: Vec2, completed: bool, timed_out: bool) -> f32 {
+        let backwards = (-velocity.dot(goal.heading())).max(0.0);
+        let mut r = -self.backwards * backwards;
+        if completed {
+            r += self.completion;
+        } else if timed_out {
+            r += self.timeout;
+        }
+        r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::observation::CH_TARGET;
+
+    /// An observation of a 10x10 room (walls on the border) with the player at `player`, boxes
+    /// at `boxes` (placed at their cell centres) and extra walls.
+    fn obs(player: (usize, usize), boxes: &[(usize, usize)], walls: &[(usize, usize)]) -> Observation {
+        let n = ARENA_SIZE;
+        let mut o = Observation::empty(boxes.len());
+        let mut set =
+            |(r, c): (usize, usize), ch: usize| o.abstract_state[(r * n + c) * ABSTRACT_CHANNELS + ch] = 1;
+        for i in 0..n {
+            for cell in [(0, i), (n - 1, i), (i, 0), (i, n - 1)] {
+                set(cell, CH_WALL);
+            }
+        }
+        for &w in walls {
+            set(w, CH_WALL);
+        }
+        for &b in boxes {
+            set(b, CH_BOX);
+            set((1, 1), CH_TARGET);
+        }
+        set(player, CH_PLAYER);
+        let p = cell_centre(player.0, player.1, n, n);
+        o.pose = [p.x, p.y, 0.0];
+        for (i, &(r, c)) in boxes.iter().enumerate() {
+            let b = cell_centre(r, c, n, n);
+            o.box_poses[i] = [b.x, b.y, 0.15];
+        }
+        o
+    }
+
+    fn place_walker(o: &mut Observation, xy: Vec2) {
+        o.pose[0] = xy.x;
+        o.pose[1] = xy.y;
+    }
+
+    #[test]
+    fn a_move_completes_inside_the_tolerance_only() {
+        let mut o = obs((5, 5), &[], &[]);
+        let g = Goal::new(Instruction::East, &o);
+        assert!(g.feasible && g.push.is_none());
+        assert_eq!(g.cell, (5, 6));
+        assert!(!g.is_complete(&o), "still on the start cell");
+        place_walker(&mut o, g.target + Vec2::new(0.0, 0.09));
+        assert!(g.is_complete(&o), "0.09 m from the centre is inside d_tol = 0.1");
+        place_walker(&mut o, g.target + Vec2::new(-0.11, 0.0));
+        assert!(!g.is_complete(&o), "0.11 m from the centre is outside");
+        assert_eq!(g.heading(), Vec2::X);
+    }
+
+    #[test]
+    fn a_move_into_a_wall_is_infeasible_and_completed_by_staying() {
+        let mut o = obs((5, 5), &[], &[(4, 5)]);
+        let g = Goal::new(Instruction::North, &o);
+        assert!(!g.feasible);
+        assert_eq!(g.cell, (5, 5));
+        assert!(g.is_complete(&o));
+        place_walker(&mut o, g.target + Vec2::new(0.0, 0.3));
+        assert!(!g.is_complete(&o), "leaving the cell is not staying");
+        assert_eq!(g.heading(), Vec2::ZERO);
+    }
+
+    #[test]
+    fn a_push_needs_the_box_on_the_next_cell_centre_too() {
+        let mut o = obs((5, 5), &[(5, 4)], &[]);
+        let g = Goal::new(Instruction::West, &o);
+        let push = g.push.expect("a box is in the way");
+        assert_eq!((g.cell, push.to_cell, push.box_index), ((5, 4), (5, 3), 0));
+        place_walker(&mut o, g.target);
+        assert!(!g.is_complete(&o), "the box has not moved");
+        o.box_poses[0][0] = push.to.x + 0.05;
+        o.box_poses[0][1] = push.to.y - 0.05;
+        assert!(g.is_complete(&o), "box 0.07 m from its destination");
+        o.box_poses[0][0] = push.to.x + 0.12;
+        assert!(!g.is_complete(&o));
+    }
+
+    #[test]
+    fn pushing_a_box_against_a_wall_or_a_box_is_infeasible() {
+        let o = obs((5, 5), &[(5, 6)], &[(5, 7)]);
+        assert!(!Goal::new(Instruction::East, &o).feasible);
+        let o = obs((5, 5), &[(6, 5), (7, 5)], &[]);
+        assert!(!Goal::new(Instruction::South, &o).feasible);
+    }
+
+    #[test]
+    fn stay_holds_the_current_cell() {
+        let o = obs((3, 3), &[], &[]);
+        let g = Goal::new(Instruction::Stay, &o);
+        assert!(g.feasible && g.is_complete(&o));
+        assert_eq!(g.cell, (3, 3));
+    }
+
+    #[test]
+    fn controller_reward_terms() {
+        let o = obs((5, 5), &[], &[]);
+        let g = Goal::new(Instruction::East, &o);
+        let r = ControllerReward::default();
+        assert_eq!(r.reward(&g, Vec2::new(1.0, 0.0), true, false), 4.0);
+        assert_eq!(r.reward(&g, Vec2::ZERO, false, true), -5.0);
+        assert!((r.reward(&g, Vec2::new(-2.0, 0.0), false, false) + 0.02).abs() < 1e-6);
+        assert_eq!(
+            r.reward(&g, Vec2::new(0.0, 2.0), false, false),
+            0.0,
+            "sideways is not backwards"
+        );
+    }
+}

@@ -1,0 +1,226 @@
+//! `B` environments stepped in parallel with rayon, writing struct-of-arrays outputs into
+//! preallocated buffers.
+//!
+//! Semantics:
+//! - **Seeding**: [`VecEnv::reset`]`(seed)` seeds slot `i`'s first episode with
+//!   [`slot_seed`]`(seed, i)`; later episodes of that slot follow
+//!   [`next_episode_seed`](crate::next_episode_seed). A slot's trajectory therefore depends
+//!   only on `(seed, i)` and its actions: a `VecEnv` of 1 equals slot 0 of a `VecEnv` of N,
+//!   for any rayon thread count (each slot owns its rapier world; nothing is shared).
+//! - **Auto-reset**: after a slot returns `Last`, its next `step` ignores the slot's action
+//!   and starts its next episode, writing a `First` entry (reward 0, discount 1) with the new
+//!   episode's first observation (the dm_env / envpool convention).
+//! - Buffers are written in place on every call; no allocation per step.
+
+use crate::config::EnvConfig;
+use crate::env::{Env, StepInfo, validate_action};
+use crate::error::{Error, Result};
+use crate::observation::{ABSTRACT_LEN, PROPRIO_LEN, finite_or_zero, write_abstract_state, write_walker};
+use rayon::prelude::*;
+
+/// Box poses stored per slot in [`VecBuffers::box_poses`]; levels with more boxes report
+/// their true count in `num_boxes` and the first `MAX_BOXES` poses.
+pub const MAX_BOXES: usize = 8;
+
+/// The seed of slot `slot`'s first episode for `VecEnv::reset(seed)`.
+pub fn slot_seed(seed: u64, slot: usize) -> u64 {
+    crate::env::next_episode_seed(seed ^ (slot as u64).wrapping_mul(0xd6e8_feb8_6659_fd93))
+}
+
+/// Struct-of-arrays outputs of a [`VecEnv`], `B` = number of slots.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct VecBuffers {
+    /// `[B]` step type as `StepType as u8` (0 first, 1 mid, 2 last).
+    pub step_types: Vec<u8>,
+    /// `[B]` rewards.
+    pub rewards: Vec<f32>,
+    /// `[B]` discounts.
+    pub discounts: Vec<f32>,
+    /// `[B]` 1 where the episode was solved on this step.
+    pub solved: Vec<u8>,
+    /// `[B]` 1 where the time limit ended the episode on this step.
+    pub truncated: Vec<u8>,
+    /// `[B]` 1 where the physics diverged on this step.
+    pub diverged: Vec<u8>,
+    /// `[B * 3]` walker (x, y, yaw).
+    pub pose: Vec<f32>,
+    /// `[B * 9]` velocimeter, gyro, accelerometer (head frame).
+    pub proprio: Vec<f32>,
+    /// `[B * 6]` walker linear and angular velocity (world frame).
+    pub walker_velocity: Vec<f32>,
+    /// `[B * 400]` abstract state, `[slot][row][col][channel]`.
+    pub abstract_state: Vec<u8>,
+    /// `[B * MAX_BOXES * 3]` box centres (unused entries 0).
+    pub box_poses: Vec<f32>,
+    /// `[B]` number of boxes of each slot's level.
+    pub num_boxes: Vec<u8>,
+}
+
+impl VecBuffers {
+    fn new(b: usize) -> VecBuffers {
+        VecBuffers {
+            step_types: vec![0; b],
+            rewards: vec![0.0; b],
+            discounts: vec![1.0; b],
+            solved: vec![0; b],
+            truncated: vec![0; b],
+            diverged: vec![0; b],
+            pose: vec![0.0; b * 3],
+            proprio: vec![0.0; b * PROPRIO_LEN],
+            walker_velocity: vec![0.0; b * 6],
+            abstract_state: vec![0; b * ABSTRACT_LEN],
+            box_poses: vec![0.0; b * MAX_BOXES * 3],
+            num_boxes: vec![0; b],
+        }
+    }
+}
+
+/// A batch of environments.
+pub struct VecEnv {
+    envs: Vec<Env>,
+    action_dim: usize,
+    buffers: VecBuffers,
+    infos: Vec<StepInfo>,
+    observations: bool,
+}
+
+impl VecEnv {
+    /// `num_envs` environments of the same config.
+    pub fn new(config: EnvConfig, num_envs: usize) -> Result<VecEnv> {
+        if num_envs == 0 {
+            return Err(Error::InvalidConfig {
+                field: "num_envs",
+                value: "0".into(),
+                reason: "must be at least 1",
+            });
+        }
+        let envs = (0..num_envs)
+            .map(|_| Env::new(config.clone()))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(VecEnv {
+            action_dim: envs[0].action_dim(),
+            envs,
+            buffers: VecBuffers::new(num_envs),
+            infos: vec![StepInfo::FIRST; num_envs],
+            observations: true,
+        })
+    }
+
+    /// Whether steps write the observation buffers (default true). Turning it off leaves only
+    /// step types, rewards, discounts and flags up to date (for physics benchmarks).
+    pub fn set_write_observations(&mut self, on: bool) {
+        self.observations = on;
+    }
+
+    /// Number of slots `B`.
+    pub fn len(&self) -> usize {
+        self.envs.len()
+    }
+
+    /// Always false (a `VecEnv` has at least one slot).
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// Action components per slot.
+    pub fn action_dim(&self) -> usize {
+        self.action_dim
+    }
+
+    /// The slots' environments (for scenes and inspection).
+    pub fn envs(&self) -> &[Env] {
+        &self.envs
+    }
+
+    /// The outputs of the last call.
+    pub fn buffers(&self) -> &VecBuffers {
+        &self.buffers
+    }
+
+    /// Resets every slot, slot `i` with [`slot_seed`]`(seed, i)`.
+    pub fn reset(&mut self, seed: u64) -> Result<&VecBuffers> {
+        self.run(|i, env, _| env.reset_info(slot_seed(seed, i)), None)?;
+        Ok(&self.buffers)
+    }
+
+    /// Steps every slot; `actions` is `[B * action_dim]`, slot-major.
+    pub fn step(&mut self, actions: &[f32]) -> Result<&VecBuffers> {
+        let (b, a) = (self.envs.len(), self.action_dim);
+        if actions.len() != b * a {
+            return Err(Error::BatchShape {
+                name: "actions",
+                expected: b * a,
+                got: actions.len(),
+            });
+        }
+        for chunk in actions.chunks(a) {
+            validate_action(chunk, a)?;
+        }
+        self.run(|_, env, action| env.step_info(action), Some(actions))?;
+        Ok(&self.buffers)
+    }
+
+    /// Runs `f` on every slot in parallel, writing the observation buffers in place, then
+    /// scatters the step infos into the scalar buffers. No allocation.
+    fn run(
+        &mut self,
+        f: impl Fn(usize, &mut Env, &[f32]) -> Result<StepInfo> + Sync,
+        actions: Option<&[f32]>,
+    ) -> Result<()> {
+        let a = self.action_dim;
+        let obs = self.observations;
+        let buf = &mut self.buffers;
+        (
+            self.envs.par_iter_mut(),
+            self.infos.par_iter_mut(),
+            buf.pose.par_chunks_mut(3),
+            buf.proprio.par_chunks_mut(PROPRIO_LEN),
+            buf.walker_velocity.par_chunks_mut(6),
+            buf.abstract_state.par_chunks_mut(ABSTRACT_LEN),
+            buf.box_poses.par_chunks_mut(MAX_BOXES * 3),
+            buf.num_boxes.par_iter_mut(),
+        )
+            .into_par_iter()
+            .enumerate()
+            .try_for_each(|(i, (env, info, pose, proprio, vel, abs, boxes, nb))| {
+                let action = actions.map_or(&[][..], |acts| &acts[i * a..(i + 1) * a]);
+                *info = f(i, env, action)?;
+                if obs {
+                    write_observation(env, pose, proprio, vel, abs, boxes, nb);
+                }
+                Ok::<(), Error>(())
+            })?;
+        for (i, info) in self.infos.iter().enumerate() {
+            buf.step_types[i] = info.step_type as u8;
+            buf.rewards[i] = info.reward;
+            buf.discounts[i] = info.discount;
+            buf.solved[i] = info.solved as u8;
+            buf.truncated[i] = info.truncated as u8;
+            buf.diverged[i] = info.diverged as u8;
+        }
+        Ok(())
+    }
+}
+
+fn write_observation(
+    env: &Env,
+    pose: &mut [f32],
+    proprio: &mut [f32],
+    velocity: &mut [f32],
+    abstract_state: &mut [u8],
+    box_poses: &mut [f32],
+    num_boxes: &mut u8,
+) {
+    let ep = env.episode();
+    let (mut p, mut q, mut v) = ([0.0; PROPRIO_LEN], [0.0; 3], [0.0; 6]);
+    write_walker(&ep.world, &mut p, &mut q, &mut v);
+    proprio.copy_from_slice(&p);
+    pose.copy_from_slice(&q);
+    velocity.copy_from_slice(&v);
+    write_abstract_state(&ep.level, &ep.world, ep.player, abstract_state);
+    box_poses.fill(0.0);
+    *num_boxes = ep.world.box_positions().len().min(u8::MAX as usize) as u8;
+    for (dst, b) in box_poses.chunks_mut(3).zip(ep.world.box_positions()) {
+        dst.copy_from_slice(&b.to_array().map(finite_or_zero));
+    }
+}

@@ -1,0 +1,51 @@
+//! The classical agent end to end, and the evaluation harness on a few episodes.
+
+use mujoban_agent::eval::{EvalConfig, evaluate, run_episode};
+use mujoban_agent::{Agent, classical_agent};
+use mujoban_sim::{EnvConfig, LevelSource, env::Env};
+
+#[test]
+fn classical_agent_solves_a_small_level_end_to_end() {
+    let level = "##########\n##########\n##   #####\n## $ .####\n##@ $ .###\n##   #####\n##########\n##########\n##########\n##########";
+    let mut env = Env::new(EnvConfig {
+        level: LevelSource::Inline { text: level.to_string() },
+        time_limit: 4800,
+        ..EnvConfig::default()
+    })
+    .unwrap();
+    let mut agent = classical_agent();
+    let record = run_episode(&mut env, &mut agent, 7, 3).unwrap();
+    println!("{record:?}");
+    assert!(record.solved, "not solved: {record:?}");
+    assert_eq!(record.reward, 12.0, "+1 for the first box, +11 for the last");
+    assert_eq!(record.failure, None);
+    let stats = agent.stats();
+    assert_eq!(stats.timed_out, 0);
+}
+
+#[test]
+fn evaluation_harness_writes_a_well_formed_table() {
+    let config = EvalConfig { difficulties: vec![1, 2], episodes: 2, ..EvalConfig::default() };
+    let make = || Box::new(classical_agent()) as Box<dyn Agent>;
+    let report = evaluate(&make, &config, &|| {}).unwrap();
+    assert_eq!(report.episodes.len(), 4);
+    assert_eq!(report.difficulties.len(), 2);
+    let seeds: std::collections::HashSet<u64> = report.episodes.iter().map(|e| e.seed).collect();
+    assert_eq!(seeds.len(), 4, "distinct evaluation seeds");
+    assert!(seeds.iter().all(|s| s & mujoban_agent::eval::EVAL_SEED_BIT != 0));
+    let md = report.markdown();
+    println!("{md}");
+    let lines: Vec<&str> = md.lines().collect();
+    assert!(lines.iter().any(|l| l.starts_with("| agent | reward (hardest) | easy (1) | level 2 |")));
+    assert!(lines.iter().any(|l| l.starts_with("| classical |")));
+    let rows = lines.iter().filter(|l| l.starts_with("| 1 |") || l.starts_with("| 2 |")).count();
+    assert_eq!(rows, 2, "one detail row per difficulty");
+    for l in lines.iter().filter(|l| l.starts_with('|')) {
+        let header_cols = if l.contains("difficulty") || l.starts_with("| 1 |") || l.starts_with("| 2 |") { 9 } else { 5 };
+        if !l.starts_with("|---") {
+            assert_eq!(l.matches('|').count(), header_cols, "malformed row {l}");
+        }
+    }
+    let json = serde_json::to_string(&report).unwrap();
+    assert!(json.contains("\"success_rate\""));
+}

@@ -1,0 +1,67 @@
+//! Each instruction, issued from a fixed pose at a cell centre, completes within the 120-step
+//! instruction limit under the scripted controller: moves in all four directions from several
+//! headings, a stay, a move into a wall (infeasible: stay), and a push in each direction.
+
+use mujoban_agent::ScriptedController;
+use mujoban_sim::instruction::{ControllerReward, INSTRUCTION_TIME_LIMIT, Instruction, execute};
+use mujoban_sim::{EnvConfig, LevelSource, env::Env};
+
+/// A 10x10 room: the player in the middle, one box and its target out of the way.
+const OPEN: &str = "##########\n#       .#\n#        #\n#        #\n#   @    #\n#        #\n#        #\n#        #\n#$       #\n##########";
+
+fn env(level: &str, yaw: f32) -> Env {
+    Env::new(EnvConfig {
+        level: LevelSource::Inline { text: level.to_string() },
+        spawn_yaw: Some(yaw),
+        ..EnvConfig::default()
+    })
+    .unwrap()
+}
+
+fn run(level: &str, yaw: f32, instruction: Instruction) -> (bool, u32) {
+    let mut env = env(level, yaw);
+    let ts = env.reset(1).unwrap();
+    let mut c = ScriptedController::default();
+    let r = execute(&mut env, &ts, &mut c, instruction, INSTRUCTION_TIME_LIMIT, &ControllerReward::default()).unwrap();
+    (r.completed, r.steps)
+}
+
+#[test]
+fn moves_and_stay_complete_from_any_heading() {
+    for yaw in [0.0, 1.3, 2.7, -2.0] {
+        for instruction in Instruction::ALL {
+            let (done, steps) = run(OPEN, yaw, instruction);
+            println!("{instruction:?} from yaw {yaw}: completed {done} in {steps} steps (limit {INSTRUCTION_TIME_LIMIT})");
+            assert!(done, "{instruction:?} from yaw {yaw} did not complete in {steps} steps");
+        }
+    }
+}
+
+#[test]
+fn a_move_into_a_wall_completes_by_staying() {
+    let level = "##########\n#       .#\n#        #\n#   #    #\n#   @    #\n#        #\n#        #\n#        #\n#$       #\n##########";
+    let (done, steps) = run(level, 0.5, Instruction::North);
+    assert!(done && steps <= 5, "infeasible move: completed {done} after {steps} steps");
+}
+
+#[test]
+fn pushes_complete_in_every_direction() {
+    // Player at (4, 4); the box on the neighbouring cell of each direction, targets elsewhere.
+    let cases = [
+        (Instruction::North, (3, 4)),
+        (Instruction::East, (4, 5)),
+        (Instruction::South, (5, 4)),
+        (Instruction::West, (4, 3)),
+    ];
+    for (instruction, (r, c)) in cases {
+        let mut rows: Vec<Vec<char>> = OPEN.lines().map(|l| l.chars().collect()).collect();
+        rows[8][1] = ' ';
+        rows[r][c] = '$';
+        let level: String = rows.iter().map(|r| r.iter().collect::<String>()).collect::<Vec<_>>().join("\n");
+        for yaw in [0.0, 2.0] {
+            let (done, steps) = run(&level, yaw, instruction);
+            println!("push {instruction:?} from yaw {yaw}: completed {done} in {steps} steps");
+            assert!(done, "push {instruction:?} from yaw {yaw} did not complete in {steps} steps\n{level}");
+        }
+    }
+}

@@ -1,0 +1,5 @@
+//! Integration tests of the instruction layer, the scripted controller, the classical agent and
+//! the evaluation harness.
+
+mod classical;
+mod instructions;

@@ -1,0 +1,137 @@
+//! Batching: a batch of B views equals B single renders; mixed cameras in one batch; the
+//! pixel environments render what their scenes show.
+
+use mujoban_render::{Image, PixelConfig, PixelEnv, PixelVecEnv, RendererConfig, View};
+use mujoban_sim::{Env, EnvConfig, Scene, VecEnv};
+
+use super::renderer;
+
+/// Egocentric scenes of the start states of `n` episodes.
+fn scenes(n: u64) -> Vec<Scene> {
+    let mut env = Env::new(EnvConfig::default()).unwrap();
+    (0..n)
+        .map(|seed| {
+            env.reset(seed).unwrap();
+            env.scene()
+        })
+        .collect()
+}
+
+/// Views of a batch sit at different places of one atlas, so their window coordinates differ
+/// by whole tiles. On lavapipe a view rendered alone and first in a batch match exactly, and
+/// the same view further down the atlas differs by at most one level in a pixel or two (float
+/// rounding of the offset window coordinates); this allows up to 0.5% of pixels off by more
+/// than 8 levels, for drivers whose snapping moves the odd edge pixel.
+fn assert_same(batch: &Image, single: &Image, what: &str) {
+    let d = batch.diff(single, 8);
+    if d.max_abs > 0 {
+        eprintln!("{what}: {d:?}");
+    }
+    assert!(
+        d.fraction_over <= 0.005 && d.mean_abs <= 0.5,
+        "{what}: batch and single render differ: {d:?}"
+    );
+}
+
+#[test]
+fn a_batch_of_b_equals_b_single_renders() {
+    // Capacity 4 < 12 views also exercises growing the atlas.
+    let config = RendererConfig {
+        batch_capacity: 4,
+        ..RendererConfig::default()
+    };
+    let Some(mut r) = renderer(config) else { return };
+    let scenes = scenes(6);
+    let views: Vec<View> = scenes
+        .iter()
+        .flat_map(|s| [View::egocentric(s), View::top_down(s)])
+        .collect();
+    let batch = r.render(&views).unwrap().to_vec();
+    assert_eq!(batch.len(), views.len() * 64 * 64 * 3);
+    for (i, view) in views.iter().enumerate() {
+        let single = r.render_image(*view).unwrap();
+        assert_same(
+            &Image::from_batch(&batch, i, 64, 64),
+            &single,
+            &format!("view {i}"),
+        );
+    }
+    // The allocation-free path gives the same pixels (at other atlas places: views 0..6).
+    let mut out = vec![0; scenes.len() * r.image_bytes()];
+    r.render_egocentric_into(&scenes, &mut out).unwrap();
+    for i in 0..scenes.len() {
+        assert_same(
+            &Image::from_batch(&out, i, 64, 64),
+            &Image::from_batch(&batch, 2 * i, 64, 64),
+            &format!("egocentric {i}"),
+        );
+    }
+}
+
+#[test]
+fn a_batch_larger_than_one_atlas_column_wraps_into_columns() {
+    // 300 views of 64 px are 19,200 rows: more than lavapipe's 16,384-pixel textures hold, so
+    // the atlas wraps into a second column there (GPUs with 32,768 keep one column).
+    let Some(mut r) = renderer(RendererConfig::default()) else {
+        return;
+    };
+    let scenes = scenes(3);
+    let views: Vec<View> = (0..300).map(|i| View::egocentric(&scenes[i % 3])).collect();
+    let batch = r.render(&views).unwrap().to_vec();
+    for i in [0, 1, 2, 255, 256, 257, 299] {
+        let single = r.render_image(views[i]).unwrap();
+        assert_same(
+            &Image::from_batch(&batch, i, 64, 64),
+            &single,
+            &format!("view {i}"),
+        );
+    }
+}
+
+#[test]
+fn the_pixel_vec_env_renders_every_slot() {
+    let vec = VecEnv::new(EnvConfig::default(), 3).unwrap();
+    if std::env::var_os("MUJOBAN_SKIP_GPU_TESTS").is_some_and(|v| v == "1") {
+        return;
+    }
+    let mut env = PixelVecEnv::new(vec, &PixelConfig::with_top_down(32)).unwrap();
+    env.reset(11).unwrap();
+    let actions = [-1.0f32, 0.3].repeat(3);
+    for _ in 0..5 {
+        env.step(&actions).unwrap();
+    }
+    let ego = env.egocentric().to_vec();
+    let top = env.top_down().unwrap().to_vec();
+    assert_eq!((ego.len(), top.len()), (3 * 64 * 64 * 3, 3 * 32 * 32 * 3));
+    let Some(mut r) = renderer(RendererConfig::default()) else {
+        return;
+    };
+    for (i, scene) in env.scenes().iter().enumerate() {
+        let single = r.render_image(View::egocentric(scene)).unwrap();
+        assert_same(&Image::from_batch(&ego, i, 64, 64), &single, &format!("slot {i}"));
+    }
+    assert!(
+        ego[..64 * 64 * 3] != ego[64 * 64 * 3..2 * 64 * 64 * 3],
+        "slots 0 and 1 look alike"
+    );
+}
+
+#[test]
+fn the_pixel_env_renders_after_reset_and_step() {
+    if std::env::var_os("MUJOBAN_SKIP_GPU_TESTS").is_some_and(|v| v == "1") {
+        return;
+    }
+    let env = Env::new(EnvConfig::default()).unwrap();
+    let mut env = PixelEnv::new(env, &PixelConfig::default()).unwrap();
+    assert!(env.top_down().is_none());
+    env.reset(5).unwrap();
+    let first = env.egocentric().to_vec();
+    for _ in 0..10 {
+        env.step(&[-1.0, 0.0]).unwrap();
+    }
+    assert_eq!(first.len(), 64 * 64 * 3);
+    assert!(
+        first != env.egocentric(),
+        "rolling forward for 0.5 s changed nothing"
+    );
+}

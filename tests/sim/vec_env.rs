@@ -1,0 +1,69 @@
+//! The batched environment: buffer shapes, auto-reset semantics and typed errors.
+
+use super::common::*;
+use mujoban_sim::{ABSTRACT_LEN, Error, MAX_BOXES, PROPRIO_LEN, StepType, VecEnv};
+
+#[test]
+fn buffers_have_struct_of_arrays_shapes() {
+    let mut env = VecEnv::new(scenario(PUSH, true, 0.0), 3).unwrap();
+    let b = env.reset(0).unwrap();
+    assert_eq!(b.rewards.len(), 3);
+    assert_eq!(b.pose.len(), 9);
+    assert_eq!(b.proprio.len(), 3 * PROPRIO_LEN);
+    assert_eq!(b.abstract_state.len(), 3 * ABSTRACT_LEN);
+    assert_eq!(b.box_poses.len(), 3 * MAX_BOXES * 3);
+    assert_eq!(b.num_boxes, vec![1, 1, 1]);
+    assert!(b.step_types.iter().all(|&s| s == StepType::First as u8));
+    assert!(matches!(
+        env.step(&[0.0; 5]),
+        Err(Error::BatchShape {
+            expected: 6,
+            got: 5,
+            ..
+        })
+    ));
+    assert!(matches!(
+        env.step(&[0.0, 0.0, f32::NAN, 0.0, 0.0, 0.0]),
+        Err(Error::ActionNotFinite { .. })
+    ));
+}
+
+#[test]
+fn slots_auto_reset_on_the_step_after_last() {
+    let mut config = scenario(PUSH, true, 0.0);
+    config.time_limit = 4;
+    let mut env = VecEnv::new(config, 2).unwrap();
+    env.reset(7).unwrap();
+    let mut types = Vec::new();
+    for _ in 0..10 {
+        let b = env.step(&[-0.5, 0.0, 0.5, 0.2]).unwrap();
+        types.push(b.step_types[0]);
+        if b.step_types[0] == StepType::Last as u8 {
+            assert_eq!(b.truncated[0], 1);
+            assert_eq!(b.discounts[0], 1.0);
+        }
+        if b.step_types[0] == StepType::First as u8 {
+            assert_eq!((b.rewards[0], b.discounts[0]), (0.0, 1.0));
+            assert!((b.pose[0] + 3.5).abs() < 1e-4, "a first step is at the spawn");
+        }
+    }
+    assert_eq!(types, vec![1, 1, 1, 2, 0, 1, 1, 1, 2, 0]);
+}
+
+#[test]
+fn solving_slots_report_the_bonus_and_discount_zero() {
+    let mut env = VecEnv::new(scenario(PUSH, true, 0.0), 2).unwrap();
+    env.reset(0).unwrap();
+    let mut solved_at = None;
+    for i in 0..80 {
+        // Slot 0 pushes; slot 1 idles.
+        let b = env.step(&[-0.6, 0.0, 0.0, 0.0]).unwrap();
+        if b.solved[0] == 1 {
+            assert_eq!((b.rewards[0], b.discounts[0]), (11.0, 0.0));
+            assert_eq!(b.step_types[1], StepType::Mid as u8);
+            solved_at = Some(i);
+            break;
+        }
+    }
+    assert!(solved_at.is_some());
+}
