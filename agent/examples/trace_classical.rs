@@ -33,7 +33,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             issued = stats.issued;
             let o = &ts.observation;
             let goal = agent.goal();
-            let boxes: Vec<String> = o.box_poses.iter().map(|b| format!("({:.2},{:.2})", b[0], b[1])).collect();
+            let boxes: Vec<String> = o
+                .box_poses
+                .iter()
+                .map(|b| format!("({:.2},{:.2})", b[0], b[1]))
+                .collect();
             println!(
                 "t={t} {:?} target={:?} push_to={:?} pose=({:.2},{:.2},{:.2}) action=({:.2},{:.2}) boxes={boxes:?} r={} issued/completed/timed out={}/{}/{}",
                 goal.map(|g| g.instruction),

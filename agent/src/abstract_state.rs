@@ -25,7 +25,13 @@ pub fn decode(abstract_state: &[u8]) -> Option<(Grid, State)> {
         return None;
     }
     let grid = Grid::new(n, n, walls, targets).ok()?;
-    Some((grid, State { player: player?, boxes }))
+    Some((
+        grid,
+        State {
+            player: player?,
+            boxes,
+        },
+    ))
 }
 
 #[cfg(test)]

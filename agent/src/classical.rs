@@ -7,5 +7,9 @@ use crate::scripted::ScriptedController;
 
 /// The classical agent (name `classical`).
 pub fn classical_agent() -> ModularAgent {
-    ModularAgent::new("classical", Box::new(OraclePlanner::default()), Box::new(ScriptedController::default()))
+    ModularAgent::new(
+        "classical",
+        Box::new(OraclePlanner::default()),
+        Box::new(ScriptedController::default()),
+    )
 }

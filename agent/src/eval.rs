@@ -176,14 +176,19 @@ pub fn evaluate(
     progress: &(dyn Fn() + Sync),
 ) -> Result<EvalReport> {
     if config.episodes == 0 || config.difficulties.is_empty() {
-        return Err(Error::Config("need at least one difficulty and one episode".into()));
+        return Err(Error::Config(
+            "need at least one difficulty and one episode".into(),
+        ));
     }
     if let Some(d) = config.difficulties.iter().find(|d| !(1..=5).contains(*d)) {
         return Err(Error::Config(format!("difficulty {d} is not in 1..=5")));
     }
     let t0 = Instant::now();
-    let jobs: Vec<(u8, usize)> =
-        config.difficulties.iter().flat_map(|&d| (0..config.episodes).map(move |i| (d, i))).collect();
+    let jobs: Vec<(u8, usize)> = config
+        .difficulties
+        .iter()
+        .flat_map(|&d| (0..config.episodes).map(move |i| (d, i)))
+        .collect();
     let name = make_agent().name().to_string();
     let episodes: Vec<EpisodeRecord> = jobs
         .par_iter()
@@ -282,7 +287,9 @@ impl EvalReport {
         for _ in &self.difficulties {
             s.push_str("---|");
         }
-        let rw = hardest.map(|h| format!("{:.1} +- {:.1}", h.reward_mean, h.reward_std)).unwrap_or_default();
+        let rw = hardest
+            .map(|h| format!("{:.1} +- {:.1}", h.reward_mean, h.reward_std))
+            .unwrap_or_default();
         s.push_str(&format!("\n| {} | {rw} |", self.agent));
         for d in &self.difficulties {
             s.push_str(&format!(" {:.1}% |", 100.0 * d.success_rate));
@@ -292,7 +299,11 @@ impl EvalReport {
             let failures = if d.failures.is_empty() {
                 "none".to_string()
             } else {
-                d.failures.iter().map(|(f, c)| format!("{}: {c}", f.label())).collect::<Vec<_>>().join(", ")
+                d.failures
+                    .iter()
+                    .map(|(f, c)| format!("{}: {c}", f.label()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             };
             s.push_str(&format!(
                 "| {} | {} | {:.1}% | {:.2} +- {:.2} | {:.0} | {:.0} | {} / {} / {} | {} |\n",

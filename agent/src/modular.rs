@@ -20,7 +20,11 @@ pub struct ModularAgent {
 
 impl ModularAgent {
     /// An agent named `name` from its two modules.
-    pub fn new(name: &str, planner: Box<dyn Planner>, controller: Box<dyn Controller + Send>) -> ModularAgent {
+    pub fn new(
+        name: &str,
+        planner: Box<dyn Planner>,
+        controller: Box<dyn Controller + Send>,
+    ) -> ModularAgent {
         ModularAgent {
             name: name.to_string(),
             planner,

@@ -42,8 +42,15 @@ impl OraclePlanner {
             self.grid = Some(grid.clone());
         }
         self.replans += 1;
-        let report = self.solver.as_ref().expect("set above").solve(state, &self.config);
-        self.plan = report.solution().map(|s| s.moves.iter().copied().collect()).unwrap_or_default();
+        let report = self
+            .solver
+            .as_ref()
+            .expect("set above")
+            .solve(state, &self.config);
+        self.plan = report
+            .solution()
+            .map(|s| s.moves.iter().copied().collect())
+            .unwrap_or_default();
         self.stuck = report.solution().is_none();
     }
 }

@@ -89,7 +89,11 @@ pub struct ScriptedController {
 impl ScriptedController {
     /// A controller with the given gains.
     pub fn new(config: ScriptedConfig) -> ScriptedController {
-        ScriptedController { config, phase: Phase::Travel, axis: Vec2::ZERO }
+        ScriptedController {
+            config,
+            phase: Phase::Travel,
+            axis: Vec2::ZERO,
+        }
     }
 }
 
@@ -120,7 +124,11 @@ const BOX_DECELERATION: f32 = 0.5 * 9.81;
 impl Controller for ScriptedController {
     fn begin(&mut self, goal: &Goal, _obs: &Observation) {
         self.axis = goal.heading();
-        self.phase = if goal.push.is_some() { Phase::Push } else { Phase::Travel };
+        self.phase = if goal.push.is_some() {
+            Phase::Push
+        } else {
+            Phase::Travel
+        };
     }
 
     fn act(&mut self, goal: &Goal, obs: &Observation, action: &mut [f32]) {
@@ -176,7 +184,11 @@ impl Controller for ScriptedController {
         let correction = (-c.k_lateral * lateral).clamp(-0.6, 0.6);
         let along_dist = (target - p).dot(axis);
         // Steering towards the line only makes sense while moving along it.
-        let tilt = if along_dist.abs() > 0.05 { correction * along_dist.signum() } else { 0.0 };
+        let tilt = if along_dist.abs() > 0.05 {
+            correction * along_dist.signum()
+        } else {
+            0.0
+        };
         let desired_yaw = (axis * sign).to_angle() + tilt;
         let heading_error = wrap(desired_yaw - yaw);
         let yaw_rate_cmd = (c.k_heading * heading_error).clamp(-c.max_yaw_rate, c.max_yaw_rate);
@@ -190,7 +202,11 @@ impl Controller for ScriptedController {
         let v_along = v.dot(axis);
         let accel = c.k_speed * (v_cmd - v_along) + feedforward;
         let alignment = facing.dot(axis) * sign; // cos of the heading error, >= 0
-        let gate = if heading_error.abs() > c.turn_first { 0.0 } else { alignment };
+        let gate = if heading_error.abs() > c.turn_first {
+            0.0
+        } else {
+            alignment
+        };
         // u = -1 rolls forward (along the facing); along the axis that is `sign` times it.
         let roll = -(accel * sign * gate).clamp(-1.0, 1.0);
 

@@ -309,6 +309,9 @@ mod tests {
         }
         let v = world.physics.bodies[b].linvel().x;
         let expected = 2.0 - GROUND_FRICTION * 9.81 * steps as f32 * dt;
-        assert!((v - expected).abs() < 0.05, "box speed {v}, expected {expected} (mu 0.5)");
+        assert!(
+            (v - expected).abs() < 0.05,
+            "box speed {v}, expected {expected} (mu 0.5)"
+        );
     }
 }

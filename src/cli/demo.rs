@@ -22,7 +22,15 @@ pub fn run() -> Result<()> {
     );
     let t0 = Instant::now();
     let out = Path::new(DEMO_GIF);
-    let summary = record(Box::new(classical_agent()), DEMO_DIFFICULTY, DEMO_SEED, out, 160, 2, 240.0)?;
+    let summary = record(
+        Box::new(classical_agent()),
+        DEMO_DIFFICULTY,
+        DEMO_SEED,
+        out,
+        160,
+        2,
+        240.0,
+    )?;
     print_summary(&summary, out, t0.elapsed().as_secs_f64());
     println!("\nmore: `mujoban --help` (levels, rollout, render, eval, episode)");
     Ok(())

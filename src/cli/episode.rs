@@ -57,7 +57,15 @@ pub struct Summary {
 pub fn run(args: Args) -> Result<()> {
     let agent = make_agent(&args.agent)?;
     let t0 = Instant::now();
-    let s = record(agent, args.difficulty, args.seed, &args.out, args.size, args.every, args.time_limit)?;
+    let s = record(
+        agent,
+        args.difficulty,
+        args.seed,
+        &args.out,
+        args.size,
+        args.every,
+        args.time_limit,
+    )?;
     print_summary(&s, &args.out, t0.elapsed().as_secs_f64());
     Ok(())
 }
@@ -93,7 +101,8 @@ pub fn record(
         time_limit: (time_limit / mujoban_sim::CONTROL_DT as f64).round() as u32,
         ..EnvConfig::default()
     })?;
-    let mut renderer = Renderer::new(RendererConfig::with_size(size, size)).context("starting the renderer")?;
+    let mut renderer =
+        Renderer::new(RendererConfig::with_size(size, size)).context("starting the renderer")?;
     let mut gif = GifWriter::create(out, size as usize, (every * 5) as u16)?;
     let mut ts = env.reset(seed)?;
     let level = env.level().map(|l| l.to_string()).unwrap_or_default();
@@ -105,7 +114,10 @@ pub fn record(
         env.fill_scene(&mut scene);
         let ego = renderer.render_image(View::egocentric(&scene))?;
         let top = renderer.render_image(View::top_down(&scene))?;
-        let caption = format!("{label:<5}T {:.1}S  R {reward:+.0}", steps as f32 * mujoban_sim::CONTROL_DT);
+        let caption = format!(
+            "{label:<5}T {:.1}S  R {reward:+.0}",
+            steps as f32 * mujoban_sim::CONTROL_DT
+        );
         gif.push(&ego.pixels, &top.pixels, &caption)?;
         frames += 1;
         Ok(())
@@ -135,5 +147,12 @@ pub fn record(
     }
     let label = if ts.solved { "DONE" } else { "END" };
     frame(&env, label, steps, reward)?;
-    Ok(Summary { solved: ts.solved, reward, steps, frames, stats: agent.stats(), level })
+    Ok(Summary {
+        solved: ts.solved,
+        reward,
+        steps,
+        frames,
+        stats: agent.stats(),
+        level,
+    })
 }

@@ -63,7 +63,12 @@ impl GifWriter {
         let (w, h) = (2 * size, size + STRIP);
         let mut encoder = gif::Encoder::new(BufWriter::new(file), w as u16, h as u16, &[])?;
         encoder.set_repeat(gif::Repeat::Infinite)?;
-        Ok(GifWriter { encoder, size, frame: vec![0; w * h * 3], delay })
+        Ok(GifWriter {
+            encoder,
+            size,
+            frame: vec![0; w * h * 3],
+            delay,
+        })
     }
 
     /// Adds one frame from two RGB images of `size` x `size` and a caption.

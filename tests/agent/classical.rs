@@ -8,7 +8,9 @@ use mujoban_sim::{EnvConfig, LevelSource, env::Env};
 fn classical_agent_solves_a_small_level_end_to_end() {
     let level = "##########\n##########\n##   #####\n## $ .####\n##@ $ .###\n##   #####\n##########\n##########\n##########\n##########";
     let mut env = Env::new(EnvConfig {
-        level: LevelSource::Inline { text: level.to_string() },
+        level: LevelSource::Inline {
+            text: level.to_string(),
+        },
         time_limit: 4800,
         ..EnvConfig::default()
     })
@@ -25,7 +27,11 @@ fn classical_agent_solves_a_small_level_end_to_end() {
 
 #[test]
 fn evaluation_harness_writes_a_well_formed_table() {
-    let config = EvalConfig { difficulties: vec![1, 2], episodes: 2, ..EvalConfig::default() };
+    let config = EvalConfig {
+        difficulties: vec![1, 2],
+        episodes: 2,
+        ..EvalConfig::default()
+    };
     let make = || Box::new(classical_agent()) as Box<dyn Agent>;
     let report = evaluate(&make, &config, &|| {}).unwrap();
     assert_eq!(report.episodes.len(), 4);
@@ -36,12 +42,23 @@ fn evaluation_harness_writes_a_well_formed_table() {
     let md = report.markdown();
     println!("{md}");
     let lines: Vec<&str> = md.lines().collect();
-    assert!(lines.iter().any(|l| l.starts_with("| agent | reward (hardest) | easy (1) | level 2 |")));
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("| agent | reward (hardest) | easy (1) | level 2 |"))
+    );
     assert!(lines.iter().any(|l| l.starts_with("| classical |")));
-    let rows = lines.iter().filter(|l| l.starts_with("| 1 |") || l.starts_with("| 2 |")).count();
+    let rows = lines
+        .iter()
+        .filter(|l| l.starts_with("| 1 |") || l.starts_with("| 2 |"))
+        .count();
     assert_eq!(rows, 2, "one detail row per difficulty");
     for l in lines.iter().filter(|l| l.starts_with('|')) {
-        let header_cols = if l.contains("difficulty") || l.starts_with("| 1 |") || l.starts_with("| 2 |") { 9 } else { 5 };
+        let header_cols = if l.contains("difficulty") || l.starts_with("| 1 |") || l.starts_with("| 2 |") {
+            9
+        } else {
+            5
+        };
         if !l.starts_with("|---") {
             assert_eq!(l.matches('|').count(), header_cols, "malformed row {l}");
         }

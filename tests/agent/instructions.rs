@@ -11,7 +11,9 @@ const OPEN: &str = "##########\n#       .#\n#        #\n#        #\n#   @    #\n
 
 fn env(level: &str, yaw: f32) -> Env {
     Env::new(EnvConfig {
-        level: LevelSource::Inline { text: level.to_string() },
+        level: LevelSource::Inline {
+            text: level.to_string(),
+        },
         spawn_yaw: Some(yaw),
         ..EnvConfig::default()
     })
@@ -22,7 +24,15 @@ fn run(level: &str, yaw: f32, instruction: Instruction) -> (bool, u32) {
     let mut env = env(level, yaw);
     let ts = env.reset(1).unwrap();
     let mut c = ScriptedController::default();
-    let r = execute(&mut env, &ts, &mut c, instruction, INSTRUCTION_TIME_LIMIT, &ControllerReward::default()).unwrap();
+    let r = execute(
+        &mut env,
+        &ts,
+        &mut c,
+        instruction,
+        INSTRUCTION_TIME_LIMIT,
+        &ControllerReward::default(),
+    )
+    .unwrap();
     (r.completed, r.steps)
 }
 
@@ -31,8 +41,13 @@ fn moves_and_stay_complete_from_any_heading() {
     for yaw in [0.0, 1.3, 2.7, -2.0] {
         for instruction in Instruction::ALL {
             let (done, steps) = run(OPEN, yaw, instruction);
-            println!("{instruction:?} from yaw {yaw}: completed {done} in {steps} steps (limit {INSTRUCTION_TIME_LIMIT})");
-            assert!(done, "{instruction:?} from yaw {yaw} did not complete in {steps} steps");
+            println!(
+                "{instruction:?} from yaw {yaw}: completed {done} in {steps} steps (limit {INSTRUCTION_TIME_LIMIT})"
+            );
+            assert!(
+                done,
+                "{instruction:?} from yaw {yaw} did not complete in {steps} steps"
+            );
         }
     }
 }
@@ -41,7 +56,10 @@ fn moves_and_stay_complete_from_any_heading() {
 fn a_move_into_a_wall_completes_by_staying() {
     let level = "##########\n#       .#\n#        #\n#   #    #\n#   @    #\n#        #\n#        #\n#        #\n#$       #\n##########";
     let (done, steps) = run(level, 0.5, Instruction::North);
-    assert!(done && steps <= 5, "infeasible move: completed {done} after {steps} steps");
+    assert!(
+        done && steps <= 5,
+        "infeasible move: completed {done} after {steps} steps"
+    );
 }
 
 #[test]
@@ -57,11 +75,18 @@ fn pushes_complete_in_every_direction() {
         let mut rows: Vec<Vec<char>> = OPEN.lines().map(|l| l.chars().collect()).collect();
         rows[8][1] = ' ';
         rows[r][c] = '$';
-        let level: String = rows.iter().map(|r| r.iter().collect::<String>()).collect::<Vec<_>>().join("\n");
+        let level: String = rows
+            .iter()
+            .map(|r| r.iter().collect::<String>())
+            .collect::<Vec<_>>()
+            .join("\n");
         for yaw in [0.0, 2.0] {
             let (done, steps) = run(&level, yaw, instruction);
             println!("push {instruction:?} from yaw {yaw}: completed {done} in {steps} steps");
-            assert!(done, "push {instruction:?} from yaw {yaw} did not complete in {steps} steps\n{level}");
+            assert!(
+                done,
+                "push {instruction:?} from yaw {yaw} did not complete in {steps} steps\n{level}"
+            );
         }
     }
 }

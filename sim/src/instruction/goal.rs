@@ -119,7 +119,8 @@ impl Goal {
         let step = |(r, c): (usize, usize)| {
             let (dr, dc) = dir.delta();
             let (nr, nc) = (r as isize + dr, c as isize + dc);
-            (nr >= 0 && nc >= 0 && (nr as usize) < n && (nc as usize) < n).then(|| (nr as usize, nc as usize))
+            (nr >= 0 && nc >= 0 && (nr as usize) < n && (nc as usize) < n)
+                .then_some((nr as usize, nc as usize))
         };
         let Some(next) = step(from_cell).filter(|&(r, c)| !at(r, c, CH_WALL)) else {
             return stay;
