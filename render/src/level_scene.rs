@@ -165,18 +165,22 @@ mod tests {
         assert_eq!(scene.grid_size, [5, 4]);
     }
 
-    #[test]
-    fn buried_pegs_and_hidden_faces_are_dropped() {
-        let level = parse_level(LEVEL, "test").unwrap();
-        let scene = level_scene(&level, Appearance::default(), 0.0);
-        let mut batcher = Batcher::default();
-        let shading = Shading {
+    fn test_shading() -> Shading {
+        Shading {
             ambient: 0.8,
             diffuse: 0.6,
             patterns: true,
             near: 0.02,
             aspect: 1.0,
-        };
+        }
+    }
+
+    #[test]
+    fn buried_pegs_and_hidden_faces_are_dropped() {
+        let level = parse_level(LEVEL, "test").unwrap();
+        let scene = level_scene(&level, Appearance::default(), 0.0);
+        let mut batcher = Batcher::default();
+        let shading = test_shading();
         batcher.build(std::iter::once((&scene, scene.top_down)), shading);
         let draw = &batcher.draws[0];
         let cubes = (draw.cubes.end - draw.cubes.start) as usize;
@@ -187,14 +191,15 @@ mod tests {
         // A corner wall touches two walls and the floor: three faces masked.
         let corner = batcher.instances[1];
         assert_eq!((corner.flags & 0x3f).count_ones(), 3, "{:#x}", corner.flags);
-        // A fully walled 3x3 block buries its central pegs.
-        let solid = parse_level("#####\n#####\n##@##\n#####\n", "solid");
-        if let Ok(level) = solid {
-            let scene = level_scene(&level, Appearance::default(), 0.0);
-            batcher.build(std::iter::once((&scene, scene.top_down)), shading);
-            let cubes = batcher.draws[0].cubes.end - batcher.draws[0].cubes.start;
-            assert!((cubes as usize) < 1 + level.walls().len() + 12, "{cubes}");
-        }
+        // A solid block of walls buries the pegs between its cells: fewer are drawn than the
+        // lattice has interior corners.
+        let level = parse_level("#######\n#@$.###\n#  ####\n#  ####\n#######", "solid").unwrap();
+        let scene = level_scene(&level, Appearance::default(), 0.0);
+        batcher.build(std::iter::once((&scene, scene.top_down)), shading);
+        let cubes = (batcher.draws[0].cubes.end - batcher.draws[0].cubes.start) as usize;
+        let lattice = (level.width() - 1) * (level.height() - 1);
+        // floor + walls + pad + box + the pegs that are not buried
+        assert!(cubes < 1 + level.walls().len() + 1 + 1 + lattice, "{cubes}");
     }
 
     #[test]
@@ -202,13 +207,7 @@ mod tests {
         let level = parse_level(LEVEL, "test").unwrap();
         let scene = level_scene(&level, Appearance::default(), 0.0);
         let mut batcher = Batcher::default();
-        let shading = Shading {
-            ambient: 0.8,
-            diffuse: 0.6,
-            patterns: true,
-            near: 0.02,
-            aspect: 1.0,
-        };
+        let shading = test_shading();
         batcher.build(
             [(&scene, scene.egocentric), (&scene, scene.top_down)].into_iter(),
             shading,
