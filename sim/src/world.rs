@@ -176,6 +176,11 @@ impl World {
         self.walker.as_ref()
     }
 
+    /// The rigid bodies of the boxes, in level order (for tests and tools that move them).
+    pub fn box_bodies(&self) -> &[RigidBodyHandle] {
+        &self.boxes
+    }
+
     /// Box centres, metres, in level order.
     pub fn box_positions(&self) -> impl ExactSizeIterator<Item = Vec3> + Clone + '_ {
         self.boxes.iter().map(|&h| self.physics.bodies[h].translation())

@@ -90,3 +90,53 @@ fn pushes_complete_in_every_direction() {
         }
     }
 }
+
+/// Boxes a few centimetres off their cell centre (along and across the push) are still pushed
+/// onto the next cell's centre, never further off the grid line than they started, and within
+/// 0.035 m of it (the pegs leave 0.05 m of slack), so the next push across a cell edge does
+/// not jam. (Measured: a 0.03 m offset ends at 0.012 or 0.028 m depending on its side; the
+/// ball can only drag a box sideways through friction.)
+#[test]
+fn pushes_recentre_boxes_that_start_off_centre() {
+    let mut rows: Vec<Vec<char>> = OPEN.lines().map(|l| l.chars().collect()).collect();
+    rows[8][1] = ' ';
+    rows[4][5] = '$';
+    let level: String = rows
+        .iter()
+        .map(|r| r.iter().collect::<String>())
+        .collect::<Vec<_>>()
+        .join("\n");
+    for (dx, dy) in [(0.0, 0.03), (0.0, -0.03), (0.04, 0.02), (-0.04, -0.02)] {
+        let mut env = env(&level, 0.3);
+        env.reset(1).unwrap();
+        let world = env.world_mut().unwrap();
+        let handle = world.box_bodies()[0];
+        let body = &mut world.physics.bodies[handle];
+        let p = body.translation();
+        body.set_translation(mujoban_sim::glam::Vec3::new(p.x + dx, p.y + dy, p.z), true);
+        // Let the world settle one step with no action, then issue the push.
+        let ts = env.step(&[0.0, 0.0]).unwrap();
+        let mut c = ScriptedController::default();
+        let r = execute(
+            &mut env,
+            &ts,
+            &mut c,
+            Instruction::East,
+            INSTRUCTION_TIME_LIMIT,
+            &ControllerReward::default(),
+        )
+        .unwrap();
+        let b = r.last.observation.box_poses[0];
+        let push = r.goal.push.expect("a push");
+        println!(
+            "box offset ({dx}, {dy}): completed {} in {} steps, box at ({:.3}, {:.3}), destination ({}, {})",
+            r.completed, r.steps, b[0], b[1], push.to.x, push.to.y
+        );
+        assert!(r.completed, "offset ({dx}, {dy}) push did not complete");
+        let off = (b[1] - push.to.y).abs();
+        assert!(
+            off <= 0.035 && off <= dy.abs() + 0.002,
+            "box left {off:.3} m off the grid line (started {dy})"
+        );
+    }
+}
