@@ -15,7 +15,7 @@
 //! solver confirms it anyway. Everything is drawn from one ChaCha8 stream seeded by the seed,
 //! so the same seed gives the same level on any machine and thread count.
 //!
-//! [choice] gym-sokoban's code passes the parent's last pull down its recursion, which makes
+//! \[choice\] gym-sokoban's code passes the parent's last pull down its recursion, which makes
 //! `box_swaps` count every pull; we count changes of the pulled box, as its comments intend.
 
 use crate::bits::Bits;

@@ -32,7 +32,7 @@ impl Matcher {
     }
 
     /// The minimum total of `cost(row, col)` over perfect matchings of rows to columns, or
-    /// `None` if every matching uses a cost of at least [`INFINITE`].
+    /// `None` if every matching uses a cost of at least `INFINITE` (2^20).
     pub fn min_cost(&mut self, cost: impl Fn(usize, usize) -> u32) -> Option<u32> {
         let n = self.n;
         let big = i64::MAX / 4;
