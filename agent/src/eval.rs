@@ -1,12 +1,16 @@
 //! The evaluation protocol of the paper (AGENT.md section 6): episodes at difficulties 1, 4, 5
 //! on seeds disjoint from training seeds, success = solved within the time limit (240 s =
 //! 4800 steps), success rates, reward mean and std, steps, and why failures failed.
+//!
+//! Instead of generated difficulties, a level set (a Boxoban directory or a level file) can be
+//! evaluated; it is reported as "difficulty" 0.
 
 use crate::agent::Agent;
 use crate::error::{Error, Result};
 use mujoban_sim::{EnvConfig, LevelSource, StepType, env::Env};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// Evaluation seeds have this bit set; training seeds must not (they are drawn below 2^63).
@@ -24,6 +28,9 @@ pub struct EvalConfig {
     /// Offset of the evaluation seeds (default 0); episode `i` of difficulty `d` uses seed
     /// `EVAL_SEED_BIT | offset + d * 1_000_000 + i`.
     pub seed_offset: u64,
+    /// Evaluate on levels sampled (by episode seed) from this Boxoban directory or level file
+    /// instead of the generated difficulties, reported as difficulty 0 (default `None`).
+    pub level_set: Option<PathBuf>,
     /// The environment besides level and time limit (default: the peg world, rolling ball).
     pub env: EnvConfig,
 }
@@ -35,6 +42,7 @@ impl Default for EvalConfig {
             episodes: 512,
             time_limit: mujoban_sim::EVAL_TIME_LIMIT,
             seed_offset: 0,
+            level_set: None,
             env: EnvConfig::default(),
         }
     }
@@ -175,17 +183,24 @@ pub fn evaluate(
     config: &EvalConfig,
     progress: &(dyn Fn() + Sync),
 ) -> Result<EvalReport> {
-    if config.episodes == 0 || config.difficulties.is_empty() {
+    let groups: Vec<u8> = if config.level_set.is_some() {
+        vec![0]
+    } else {
+        config.difficulties.clone()
+    };
+    if config.episodes == 0 || groups.is_empty() {
         return Err(Error::Config(
             "need at least one difficulty and one episode".into(),
         ));
     }
-    if let Some(d) = config.difficulties.iter().find(|d| !(1..=5).contains(*d)) {
+    if let Some(d) = groups
+        .iter()
+        .find(|d| config.level_set.is_none() && !(1..=5).contains(*d))
+    {
         return Err(Error::Config(format!("difficulty {d} is not in 1..=5")));
     }
     let t0 = Instant::now();
-    let jobs: Vec<(u8, usize)> = config
-        .difficulties
+    let jobs: Vec<(u8, usize)> = groups
         .iter()
         .flat_map(|&d| (0..config.episodes).map(move |i| (d, i)))
         .collect();
@@ -196,8 +211,13 @@ pub fn evaluate(
             || (make_agent(), None::<(u8, Env)>),
             |(agent, env_slot), &(d, i)| {
                 if env_slot.as_ref().is_none_or(|(ed, _)| *ed != d) {
+                    let level = match &config.level_set {
+                        Some(path) if path.is_dir() => LevelSource::Boxoban { dir: path.clone() },
+                        Some(path) => LevelSource::File { path: path.clone() },
+                        None => LevelSource::Generated { difficulty: d },
+                    };
                     let env_config = EnvConfig {
-                        level: LevelSource::Generated { difficulty: d },
+                        level,
                         time_limit: config.time_limit,
                         ..config.env.clone()
                     };
@@ -210,8 +230,7 @@ pub fn evaluate(
             },
         )
         .collect::<Result<_>>()?;
-    let difficulties = config
-        .difficulties
+    let difficulties = groups
         .iter()
         .map(|&d| summarise(d, episodes.iter().filter(|e| e.difficulty == d)))
         .collect();
@@ -264,6 +283,7 @@ impl EvalReport {
     pub fn markdown(&self) -> String {
         let mut s = String::new();
         let label = |d: u8| match d {
+            0 => "level set".to_string(),
             1 => "easy (1)".to_string(),
             4 => "medium (4)".to_string(),
             5 => "hard (5)".to_string(),

@@ -25,6 +25,10 @@ pub struct Args {
     /// Offset of the evaluation seeds.
     #[arg(long, default_value_t = 0)]
     seed_offset: u64,
+    /// Evaluate on levels sampled from a Boxoban directory or a level file instead of the
+    /// generated difficulties (then `--difficulty` is ignored).
+    #[arg(long)]
+    levels: Option<PathBuf>,
     /// Where to write `eval.json` and `eval.md`.
     #[arg(long, default_value = "out/eval")]
     out: PathBuf,
@@ -45,10 +49,16 @@ pub fn run(args: Args) -> Result<()> {
         difficulties: args.difficulty.clone(),
         episodes: args.episodes,
         seed_offset: args.seed_offset,
+        level_set: args.levels.clone(),
         ..EvalConfig::default()
     };
     config.time_limit = (args.time_limit / config.env.control_dt as f64).round() as u32;
-    let total = (config.episodes * config.difficulties.len()) as u64;
+    let groups = if config.level_set.is_some() {
+        1
+    } else {
+        config.difficulties.len()
+    };
+    let total = (config.episodes * groups) as u64;
     let bar = ProgressBar::new(total);
     bar.set_style(ProgressStyle::with_template(
         "{bar:40} {pos}/{len} episodes, {elapsed} elapsed, eta {eta}",

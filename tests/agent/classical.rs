@@ -66,3 +66,25 @@ fn evaluation_harness_writes_a_well_formed_table() {
     let json = serde_json::to_string(&report).unwrap();
     assert!(json.contains("\"success_rate\""));
 }
+
+#[test]
+fn evaluation_on_a_level_file_is_reported_as_a_level_set() {
+    let dir = std::env::temp_dir().join(format!("mujoban-eval-set-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("set.txt");
+    let a = "##########\n#@$  .   #\n##########\n##########\n##########\n##########\n##########\n##########\n##########\n##########";
+    let b = "##########\n#   .$ @ #\n##########\n##########\n##########\n##########\n##########\n##########\n##########\n##########";
+    std::fs::write(&file, format!("; 0\n{a}\n\n; 1\n{b}\n")).unwrap();
+    let config = EvalConfig {
+        level_set: Some(file),
+        episodes: 3,
+        ..EvalConfig::default()
+    };
+    let make = || Box::new(classical_agent()) as Box<dyn Agent>;
+    let report = evaluate(&make, &config, &|| {}).unwrap();
+    assert_eq!(report.difficulties.len(), 1);
+    assert_eq!(report.difficulties[0].difficulty, 0);
+    assert_eq!(report.episodes.len(), 3);
+    assert_eq!(report.difficulties[0].success_rate, 1.0, "{:?}", report.episodes);
+    assert!(report.markdown().contains("| level set |"));
+}
