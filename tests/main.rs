@@ -1,6 +1,7 @@
 //! The one integration-test binary of mujoban-rs: one module per crate.
 
 mod agent;
+mod cli;
 mod levels;
 mod render;
 mod sim;
