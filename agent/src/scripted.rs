@@ -9,7 +9,11 @@
 
 use glam::Vec2;
 use mujoban_sim::instruction::{Controller, Goal};
-use mujoban_sim::{Observation, walker::BALL_RADIUS, world::BOX_HALF_EXTENTS};
+use mujoban_sim::{
+    Observation,
+    walker::BALL_RADIUS,
+    world::{BOX_HALF_EXTENTS, GROUND_FRICTION},
+};
 use serde::{Deserialize, Serialize};
 
 /// Gains and limits of [`ScriptedController`].
@@ -118,8 +122,8 @@ fn wrap(a: f32) -> f32 {
 /// Distance from the ball centre to a box centre when they touch face-on, metres.
 const CONTACT: f32 = BALL_RADIUS + BOX_HALF_EXTENTS.x;
 
-/// Deceleration of a sliding box, m/s^2: box-ground friction 0.5 times g.
-const BOX_DECELERATION: f32 = 0.5 * 9.81;
+/// Deceleration of a sliding box, m/s^2: box-ground friction times g.
+const BOX_DECELERATION: f32 = GROUND_FRICTION * 9.81;
 
 impl Controller for ScriptedController {
     fn begin(&mut self, goal: &Goal, _obs: &Observation) {
