@@ -40,15 +40,8 @@ mod tests {
     use mujoban_levels::{Difficulty, generate};
 
     fn encode(level: &mujoban_levels::Level) -> Vec<u8> {
-        let g = level.grid();
-        let mut out = vec![0u8; g.cells() * ABSTRACT_CHANNELS];
-        for cell in 0..g.cells() {
-            let px = &mut out[cell * ABSTRACT_CHANNELS..(cell + 1) * ABSTRACT_CHANNELS];
-            px[CH_WALL] = g.is_wall(cell) as u8;
-            px[CH_TARGET] = g.is_target(cell) as u8;
-            px[CH_PLAYER] = (cell == level.state().player) as u8;
-            px[CH_BOX] = level.state().boxes.contains(cell) as u8;
-        }
+        let mut out = vec![0u8; level.grid().cells() * ABSTRACT_CHANNELS];
+        mujoban_levels::env::write_layers(level.grid(), level.state(), &mut out);
         out
     }
 

@@ -99,18 +99,10 @@ impl Planner for OraclePlanner {
 mod tests {
     use super::*;
     use mujoban_levels::{Level, parse_level};
-    use mujoban_sim::observation::{ABSTRACT_CHANNELS, CH_BOX, CH_PLAYER, CH_TARGET, CH_WALL};
 
     fn obs_of(level: &Level) -> Observation {
-        let g = level.grid();
         let mut o = Observation::empty(level.num_boxes());
-        for cell in 0..g.cells() {
-            let px = &mut o.abstract_state[cell * ABSTRACT_CHANNELS..(cell + 1) * ABSTRACT_CHANNELS];
-            px[CH_WALL] = g.is_wall(cell) as u8;
-            px[CH_TARGET] = g.is_target(cell) as u8;
-            px[CH_PLAYER] = (cell == level.state().player) as u8;
-            px[CH_BOX] = level.state().boxes.contains(cell) as u8;
-        }
+        mujoban_levels::env::write_layers(level.grid(), level.state(), &mut o.abstract_state);
         o
     }
 

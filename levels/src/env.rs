@@ -164,14 +164,19 @@ impl SokobanEnv {
     /// Writes the abstract observation, `H x W x 4` booleans as 0/1 bytes in row-major order
     /// with channels wall, target, player, box. `out` must hold `H * W * 4` bytes.
     pub fn write_observation(&self, out: &mut [u8]) {
-        let cells = self.grid.cells();
-        assert_eq!(out.len(), cells * CHANNELS, "observation buffer size");
-        for (cell, px) in out.chunks_exact_mut(CHANNELS).enumerate() {
-            px[0] = self.grid.is_wall(cell) as u8;
-            px[1] = self.grid.is_target(cell) as u8;
-            px[2] = (cell == self.state.player) as u8;
-            px[3] = self.state.boxes.contains(cell) as u8;
-        }
+        write_layers(&self.grid, &self.state, out);
+    }
+}
+
+/// Writes a position as `H x W x 4` 0/1 bytes, row-major, channels wall, target, player, box
+/// (the abstract state of WORLD.md section 8). `out` must hold `H * W * 4` bytes.
+pub fn write_layers(grid: &Grid, state: &State, out: &mut [u8]) {
+    assert_eq!(out.len(), grid.cells() * CHANNELS, "observation buffer size");
+    for (cell, px) in out.chunks_exact_mut(CHANNELS).enumerate() {
+        px[0] = grid.is_wall(cell) as u8;
+        px[1] = grid.is_target(cell) as u8;
+        px[2] = (cell == state.player) as u8;
+        px[3] = state.boxes.contains(cell) as u8;
     }
 }
 
