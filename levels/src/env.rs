@@ -201,7 +201,7 @@ mod tests {
         let mut rewards = Vec::new();
         let mut last = None;
         for d in [E, E, W, S, S, E, E, E, N, N, W, S, S, W, W, N, E] {
-            let s = e.step(Action::Move(d));
+            let s = e.step(Action::from_direction(d));
             rewards.push(s.reward);
             last = Some(s);
         }
@@ -217,8 +217,8 @@ mod tests {
     #[test]
     fn step_limit_truncates() {
         let mut e = env("#####\n#@$.#\n#   #\n#####", Some(2));
-        assert!(!e.step(Action::NoOp).truncated);
-        let s = e.step(Action::NoOp);
+        assert!(!e.step(Action::Stay).truncated);
+        let s = e.step(Action::Stay);
         assert!(s.truncated && !s.solved);
     }
 

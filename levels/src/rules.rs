@@ -29,9 +29,8 @@ pub enum Outcome {
 /// leaves the grid.
 #[inline]
 pub fn apply(grid: &Grid, state: &mut State, action: Action) -> Outcome {
-    let dir = match action {
-        Action::NoOp => return Outcome::Stayed,
-        Action::Move(d) => d,
+    let Some(dir) = action.direction() else {
+        return Outcome::Stayed;
     };
     apply_move(grid, state, dir)
 }

@@ -5,65 +5,12 @@ use crate::config::ARENA_SIZE;
 use crate::observation::{ABSTRACT_CHANNELS, CH_BOX, CH_PLAYER, CH_WALL, Observation};
 use crate::world::cell_centre;
 use glam::Vec2;
-use mujoban_levels::Direction;
+
 use serde::{Deserialize, Serialize};
 
-/// One of the planner's five instructions.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum Instruction {
-    /// Move one cell north (row - 1, world +y).
-    North,
-    /// Move one cell east (column + 1, world +x).
-    East,
-    /// Move one cell south.
-    South,
-    /// Move one cell west.
-    West,
-    /// Stay on the current cell's centre.
-    Stay,
-}
-
-impl Instruction {
-    /// All five, in the index order used by networks (N, E, S, W, stay).
-    pub const ALL: [Instruction; 5] = [
-        Instruction::North,
-        Instruction::East,
-        Instruction::South,
-        Instruction::West,
-        Instruction::Stay,
-    ];
-
-    /// Index in [`Instruction::ALL`].
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
-    /// The instruction with index `i`, if any.
-    pub fn from_index(i: usize) -> Option<Instruction> {
-        Instruction::ALL.get(i).copied()
-    }
-
-    /// The grid direction, `None` for stay.
-    pub fn direction(self) -> Option<Direction> {
-        match self {
-            Instruction::North => Some(Direction::North),
-            Instruction::East => Some(Direction::East),
-            Instruction::South => Some(Direction::South),
-            Instruction::West => Some(Direction::West),
-            Instruction::Stay => None,
-        }
-    }
-
-    /// The instruction for a grid direction.
-    pub fn from_direction(d: Direction) -> Instruction {
-        match d {
-            Direction::North => Instruction::North,
-            Direction::East => Instruction::East,
-            Direction::South => Instruction::South,
-            Direction::West => Instruction::West,
-        }
-    }
-}
+/// The planner's five instructions are the abstract actions of `levels`: one type, one index
+/// order (N, E, S, W, stay) for the abstract env, the physical world and every network head.
+pub use mujoban_levels::Action as Instruction;
 
 /// A box the instruction must push.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

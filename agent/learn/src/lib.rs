@@ -1,0 +1,22 @@
+//! The learning core of mujoban-rs: burn networks, MPO losses, replay and training runs.
+//!
+//! This crate knows burn and nothing of physics or rendering, so its tests build and run
+//! without rapier or wgpu. `mujoban-agent` builds the learned modules (controller, planner,
+//! perception) out of these parts and drives them in the batched environments.
+//!
+//! Where things live:
+//! - [`backend`]: the run-time choice of burn device (CPU `flex` by default; `wgpu` / `cuda`
+//!   behind cargo features).
+//! - [`nn`]: networks, each a `Module` with a `Config`.
+//! - [`mpo`]: MPO losses (continuous and discrete) as pure functions.
+//! - [`replay`]: transition and sequence replay with a rate limiter.
+//! - [`run`]: run folders, checkpoints, metrics and plots.
+
+pub mod backend;
+pub mod error;
+pub mod mpo;
+pub mod nn;
+pub mod replay;
+pub mod run;
+
+pub use error::{Error, Result};
