@@ -17,7 +17,7 @@ fn scenes(n: usize) -> Vec<Scene> {
     (0..n as u64)
         .map(|seed| {
             env.reset(seed).expect("reset");
-            env.scene()
+            env.scene().expect("scene after reset")
         })
         .collect()
 }

@@ -4,60 +4,56 @@
 //! `cargo run --release -p mujoban-agent --example trace_classical -- DIFFICULTY EPISODE [MAX_STEPS]`
 //! (EPISODE is the index of the evaluation episode, as in `mujoban eval`).
 
-use mujoban_agent::eval::{EvalConfig, eval_seed};
-use mujoban_agent::{Agent, classical_agent};
-use mujoban_sim::{EnvConfig, LevelSource, StepType, env::Env};
+use mujoban_agent::classical_agent;
+use mujoban_agent::eval::{EvalConfig, Observed, ObserverError, eval_seed, run_episodes};
+use mujoban_levels::Difficulty;
+use mujoban_sim::{EnvConfig, LevelSource, TimeLimit, VecEnv};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
-    let difficulty: u8 = args.get(1).map(|s| s.parse()).transpose()?.unwrap_or(4);
+    let difficulty: Difficulty = args.get(1).map(|s| s.parse()).transpose()?.unwrap_or(Difficulty::Medium);
     let episode: usize = args.get(2).map(|s| s.parse()).transpose()?.unwrap_or(0);
     let max_steps: u32 = args.get(3).map(|s| s.parse()).transpose()?.unwrap_or(4800);
     let verbose = std::env::var_os("V").is_some();
-    let mut env = Env::new(EnvConfig {
-        level: LevelSource::Generated { difficulty },
-        time_limit: max_steps,
-        ..EnvConfig::default()
-    })?;
-    let mut ts = env.reset(eval_seed(&EvalConfig::default(), difficulty, episode))?;
-    println!("{}", env.level().expect("reset"));
-    let mut agent = classical_agent();
-    agent.reset(&ts);
-    let mut action = vec![0.0; env.action_dim()];
-    let mut issued = 0;
-    for t in 0..max_steps {
-        agent.act(&ts, &mut action);
-        ts = env.step(&action)?;
-        let stats = agent.stats();
-        if stats.issued != issued || ts.reward != 0.0 || verbose {
+    let env = VecEnv::new(
+        EnvConfig {
+            level: LevelSource::Generated { difficulty },
+            time_limit: TimeLimit::from_steps(max_steps)?,
+            ..EnvConfig::default()
+        },
+        1,
+    )?;
+    let seed = eval_seed(&EvalConfig::default(), Some(difficulty), episode);
+    let mut issued = u32::MAX;
+    let mut observer = |o: &Observed<'_>| -> Result<(), ObserverError> {
+        let stats = o.instructions.stats(0);
+        if o.steps[0] == 0 {
+            println!("{}", o.envs[0].level().expect("reset"));
+        }
+        let obs = o.batch.slot(0);
+        if stats.issued != issued || o.batch.rewards[0] != 0.0 || verbose {
             issued = stats.issued;
-            let o = &ts.observation;
-            let goal = agent.goal();
-            let boxes: Vec<String> = o
-                .box_poses
-                .iter()
-                .map(|b| format!("({:.2},{:.2})", b[0], b[1]))
-                .collect();
+            let goal = o.instructions.goal(0);
+            let boxes: Vec<String> = obs.box_poses.iter().map(|b| format!("({:.2},{:.2})", b[0], b[1])).collect();
             println!(
-                "t={t} {:?} target={:?} push_to={:?} pose=({:.2},{:.2},{:.2}) action=({:.2},{:.2}) boxes={boxes:?} r={} issued/completed/timed out={}/{}/{}",
+                "t={} {:?} target={:?} push_to={:?} pose=({:.2},{:.2},{:.2}) boxes={boxes:?} r={} issued/completed/timed out={}/{}/{}",
+                o.steps[0],
                 goal.map(|g| g.instruction),
                 goal.map(|g| g.target),
                 goal.and_then(|g| g.push).map(|p| p.to),
-                o.pose[0],
-                o.pose[1],
-                o.pose[2],
-                action[0],
-                action[1],
-                ts.reward,
+                obs.pose[0],
+                obs.pose[1],
+                obs.pose[2],
+                o.batch.rewards[0],
                 stats.issued,
                 stats.completed,
                 stats.timed_out
             );
         }
-        if ts.step_type == StepType::Last {
-            println!("end at step {t}: solved {}", ts.solved);
-            break;
-        }
-    }
+        Ok(())
+    };
+    let records = run_episodes(env, &mut classical_agent(), &[seed], Some(difficulty), &|| {}, Some(&mut observer))?;
+    let r = &records[0];
+    println!("end at step {}: solved {}, failure {:?}", r.steps, r.solved, r.failure);
     Ok(())
 }

@@ -5,11 +5,11 @@ use crate::modular::ModularAgent;
 use crate::oracle::OraclePlanner;
 use crate::scripted::ScriptedController;
 
-/// The classical agent (name `classical`).
+/// The classical agent (`true/oracle/scripted`).
 pub fn classical_agent() -> ModularAgent {
     ModularAgent::new(
-        "classical",
-        Box::new(OraclePlanner::default()),
-        Box::new(ScriptedController::default()),
+        "true/oracle/scripted",
+        Box::new(|| Box::new(OraclePlanner::default())),
+        Box::new(|| Box::new(ScriptedController::default())),
     )
 }

@@ -3,12 +3,18 @@
 //! 4800 steps), success rates, reward mean and std, steps, and why failures failed.
 //!
 //! Instead of generated difficulties, a level set (a Boxoban directory or a level file) can be
-//! evaluated; it is reported as "difficulty" 0.
+//! evaluated; it is reported as "level set".
+//!
+//! Episodes run on the batched environment ([`VecEnv`], or [`PixelVecEnv`] when the agent
+//! needs pixels) under the instruction layer, each slot taking the next evaluation seed when
+//! its episode ends.
 
-use crate::agent::Agent;
+use crate::agent::{Agent, Needs};
 use crate::error::{Error, Result};
-use mujoban_sim::{EnvConfig, LevelSource, StepType, env::Env};
-use rayon::prelude::*;
+use mujoban_levels::Difficulty;
+use mujoban_render::{PixelConfig, PixelVecEnv, RendererConfig};
+use mujoban_sim::instruction::{InstructionConfig, InstructionEnv, Instructions};
+use mujoban_sim::{Batch, BatchEnv, Env, EnvConfig, LevelSource, TimeLimit, VecEnv};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -20,17 +26,19 @@ pub const EVAL_SEED_BIT: u64 = 1 << 63;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EvalConfig {
     /// Difficulties to evaluate (default 1, 4, 5: easy, medium, hard).
-    pub difficulties: Vec<u8>,
+    pub difficulties: Vec<Difficulty>,
     /// Episodes per difficulty (default 512).
     pub episodes: usize,
-    /// Episode limit in control steps (default 4800 = 240 s).
-    pub time_limit: u32,
+    /// Episode limit (default 4800 steps = 240 s).
+    pub time_limit: TimeLimit,
     /// Offset of the evaluation seeds (default 0); episode `i` of difficulty `d` uses seed
     /// `EVAL_SEED_BIT | offset + d * 1_000_000 + i`.
     pub seed_offset: u64,
     /// Evaluate on levels sampled (by episode seed) from this Boxoban directory or level file
-    /// instead of the generated difficulties, reported as difficulty 0 (default `None`).
+    /// instead of the generated difficulties, reported as "level set" (default `None`).
     pub level_set: Option<PathBuf>,
+    /// Slots of the batched environment (default 16); results do not depend on it.
+    pub batch: usize,
     /// The environment besides level and time limit (default: the peg world, rolling ball).
     pub env: EnvConfig,
 }
@@ -38,11 +46,12 @@ pub struct EvalConfig {
 impl Default for EvalConfig {
     fn default() -> Self {
         EvalConfig {
-            difficulties: vec![1, 4, 5],
+            difficulties: vec![Difficulty::Easy, Difficulty::Medium, Difficulty::Hard],
             episodes: 512,
-            time_limit: mujoban_sim::EVAL_TIME_LIMIT,
+            time_limit: TimeLimit::EVAL,
             seed_offset: 0,
             level_set: None,
+            batch: 16,
             env: EnvConfig::default(),
         }
     }
@@ -77,8 +86,8 @@ impl Failure {
 /// One evaluated episode.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeRecord {
-    /// Difficulty 1-5.
-    pub difficulty: u8,
+    /// The difficulty, `None` for a level set.
+    pub difficulty: Option<Difficulty>,
     /// Episode seed.
     pub seed: u64,
     /// Solved within the limit.
@@ -96,8 +105,8 @@ pub struct EpisodeRecord {
 /// Aggregates for one difficulty.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DifficultyReport {
-    /// Difficulty 1-5.
-    pub difficulty: u8,
+    /// The difficulty, `None` for a level set.
+    pub difficulty: Option<Difficulty>,
     /// Episodes run.
     pub episodes: usize,
     /// Fraction solved.
@@ -133,109 +142,64 @@ pub struct EvalReport {
     pub episodes: Vec<EpisodeRecord>,
 }
 
-/// The seed of episode `i` at `difficulty`.
-pub fn eval_seed(config: &EvalConfig, difficulty: u8, i: usize) -> u64 {
-    EVAL_SEED_BIT | (config.seed_offset + difficulty as u64 * 1_000_000 + i as u64)
+/// The seed of episode `i` of a group (`None` = the level set).
+pub fn eval_seed(config: &EvalConfig, difficulty: Option<Difficulty>, i: usize) -> u64 {
+    let d = difficulty.map_or(0, |d| d.number() as u64);
+    EVAL_SEED_BIT | (config.seed_offset + d * 1_000_000 + i as u64)
 }
 
-/// Runs one episode of `agent` in `env` from `seed`.
-pub fn run_episode(env: &mut Env, agent: &mut dyn Agent, seed: u64, difficulty: u8) -> Result<EpisodeRecord> {
-    let mut ts = env.reset(seed)?;
-    agent.reset(&ts);
-    let mut action = vec![0.0; env.action_dim()];
-    let (mut reward, mut steps) = (0.0, 0);
-    loop {
-        agent.act(&ts, &mut action);
-        ts = env.step(&action)?;
-        reward += ts.reward;
-        steps += 1;
-        if ts.step_type == StepType::Last {
-            break;
-        }
-    }
-    let stats = agent.stats();
-    let failure = if ts.solved {
-        None
-    } else if ts.diverged {
-        Some(Failure::Diverged)
-    } else if stats.unsolvable {
-        Some(Failure::UnsolvableState)
-    } else if stats.timed_out > 0 {
-        Some(Failure::InstructionTimeout)
-    } else {
-        Some(Failure::TimeLimit)
-    };
-    Ok(EpisodeRecord {
-        difficulty,
-        seed,
-        solved: ts.solved,
-        reward,
-        steps,
-        failure,
-        instructions: [stats.issued, stats.completed, stats.timed_out],
+/// The pixels an agent's needs call for, or `None` for none.
+pub fn pixel_config(needs: Needs) -> Option<PixelConfig> {
+    (needs.egocentric || needs.top_down).then(|| PixelConfig {
+        egocentric: RendererConfig::default(),
+        top_down: needs.top_down.then(|| RendererConfig::with_size(128, 128)),
     })
 }
 
-/// Evaluates agents made by `make_agent` (one per worker) under `config`, on all rayon
-/// threads; `progress` is called after each episode.
-pub fn evaluate(
-    make_agent: &(dyn Fn() -> Box<dyn Agent> + Sync),
-    config: &EvalConfig,
-    progress: &(dyn Fn() + Sync),
-) -> Result<EvalReport> {
-    let groups: Vec<u8> = if config.level_set.is_some() {
-        vec![0]
+/// Evaluates `agent` under `config` on a batched environment of `config.batch` slots (with
+/// the pixels the agent needs), one difficulty after the other; `progress` is called after
+/// each episode. Every episode is fully determined by its seed, so the report does not
+/// depend on the batch size or the thread count.
+pub fn evaluate(agent: &mut dyn Agent, config: &EvalConfig, progress: &(dyn Fn() + Sync)) -> Result<EvalReport> {
+    let groups: Vec<Option<Difficulty>> = if config.level_set.is_some() {
+        vec![None]
     } else {
-        config.difficulties.clone()
+        config.difficulties.iter().copied().map(Some).collect()
     };
-    if config.episodes == 0 || groups.is_empty() {
+    if config.episodes == 0 || groups.is_empty() || config.batch == 0 {
         return Err(Error::Config(
-            "need at least one difficulty and one episode".into(),
+            "need at least one difficulty, one episode and a batch of at least 1".into(),
         ));
     }
-    if let Some(d) = groups
-        .iter()
-        .find(|d| config.level_set.is_none() && !(1..=5).contains(*d))
-    {
-        return Err(Error::Config(format!("difficulty {d} is not in 1..=5")));
-    }
     let t0 = Instant::now();
-    let jobs: Vec<(u8, usize)> = groups
-        .iter()
-        .flat_map(|&d| (0..config.episodes).map(move |i| (d, i)))
-        .collect();
-    let name = make_agent().name().to_string();
-    let episodes: Vec<EpisodeRecord> = jobs
-        .par_iter()
-        .map_init(
-            || (make_agent(), None::<(u8, Env)>),
-            |(agent, env_slot), &(d, i)| {
-                if env_slot.as_ref().is_none_or(|(ed, _)| *ed != d) {
-                    let level = match &config.level_set {
-                        Some(path) if path.is_dir() => LevelSource::Boxoban { dir: path.clone() },
-                        Some(path) => LevelSource::File { path: path.clone() },
-                        None => LevelSource::Generated { difficulty: d },
-                    };
-                    let env_config = EnvConfig {
-                        level,
-                        time_limit: config.time_limit,
-                        ..config.env.clone()
-                    };
-                    *env_slot = Some((d, Env::new(env_config)?));
-                }
-                let env = &mut env_slot.as_mut().expect("set above").1;
-                let record = run_episode(env, agent.as_mut(), eval_seed(config, d, i), d);
-                progress();
-                record
-            },
-        )
-        .collect::<Result<_>>()?;
+    let mut episodes = Vec::with_capacity(groups.len() * config.episodes);
+    for &group in &groups {
+        let level = match (&config.level_set, group) {
+            (Some(path), _) if path.is_dir() => LevelSource::Boxoban { dir: path.clone() },
+            (Some(path), _) => LevelSource::File { path: path.clone() },
+            (None, Some(difficulty)) => LevelSource::Generated { difficulty },
+            (None, None) => unreachable!("groups are difficulties without a level set"),
+        };
+        let env_config = EnvConfig {
+            level,
+            time_limit: config.time_limit,
+            ..config.env.clone()
+        };
+        let slots = config.batch.min(config.episodes);
+        let vec = VecEnv::new(env_config, slots)?;
+        let seeds: Vec<u64> = (0..config.episodes).map(|i| eval_seed(config, group, i)).collect();
+        let records = match pixel_config(agent.needs()) {
+            Some(pixels) => run_episodes(PixelVecEnv::new(vec, &pixels)?, agent, &seeds, group, progress, None)?,
+            None => run_episodes(vec, agent, &seeds, group, progress, None)?,
+        };
+        episodes.extend(records);
+    }
     let difficulties = groups
         .iter()
         .map(|&d| summarise(d, episodes.iter().filter(|e| e.difficulty == d)))
         .collect();
     Ok(EvalReport {
-        agent: name,
+        agent: agent.name().to_string(),
         config: config.clone(),
         difficulties,
         wall_seconds: t0.elapsed().as_secs_f64(),
@@ -244,7 +208,133 @@ pub fn evaluate(
     })
 }
 
-fn summarise<'a>(difficulty: u8, eps: impl Iterator<Item = &'a EpisodeRecord>) -> DifficultyReport {
+/// What an [`Observer`] sees after the reset and after every step of [`run_episodes`].
+pub struct Observed<'a> {
+    /// The batch after the step.
+    pub batch: &'a Batch,
+    /// The instruction state after the step.
+    pub instructions: &'a Instructions,
+    /// The slots' environments (levels, scenes).
+    pub envs: &'a [Env],
+    /// Control steps taken so far in each slot's episode.
+    pub steps: &'a [u32],
+    /// Sum of rewards so far in each slot's episode.
+    pub returns: &'a [f32],
+}
+
+/// An observer's own failure (e.g. writing a video), passed through as [`Error::Observer`].
+pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
+
+/// Called after the reset and after every step (e.g. to record a video).
+pub type Observer<'o> = dyn FnMut(&Observed<'_>) -> std::result::Result<(), ObserverError> + 'o;
+
+/// Runs one episode per seed of `seeds` on the slots of `env` under the instruction layer,
+/// giving each slot the next seed when its episode ends; records come back in seed order.
+/// `observer`, if any, sees every step (the one episode loop of the project: evaluation,
+/// videos and the demo all run here).
+pub fn run_episodes<E: BatchEnv>(
+    env: E,
+    agent: &mut dyn Agent,
+    seeds: &[u64],
+    difficulty: Option<Difficulty>,
+    progress: &(dyn Fn() + Sync),
+    mut observer: Option<&mut Observer<'_>>,
+) -> Result<Vec<EpisodeRecord>>
+where
+    Error: From<E::Error>,
+{
+    if seeds.is_empty() {
+        return Ok(Vec::new());
+    }
+    let slots = env.num_slots();
+    let action_dim = env.action_dim();
+    let config = InstructionConfig {
+        completion: agent.completion_source(),
+        ..InstructionConfig::default()
+    };
+    let mut ienv = InstructionEnv::new(env, config);
+    // Slots beyond the seeds replay the last seed; their episodes are not recorded.
+    let first: Vec<u64> = (0..slots).map(|i| seeds[i.min(seeds.len() - 1)]).collect();
+    ienv.reset_with_seeds(&first)?;
+    let mut job: Vec<Option<usize>> = (0..slots).map(|i| (i < seeds.len()).then_some(i)).collect();
+    let mut next = slots.min(seeds.len());
+    let mut reward = vec![0.0f32; slots];
+    let mut steps = vec![0u32; slots];
+    let mut records: Vec<Option<EpisodeRecord>> = vec![None; seeds.len()];
+    let mut actions = vec![0.0f32; slots * action_dim];
+    let mut reseed: Vec<(usize, u64)> = Vec::new();
+    let mut observe = |ienv: &InstructionEnv<E>, steps: &[u32], returns: &[f32]| -> Result<()> {
+        if let Some(f) = observer.as_mut() {
+            f(&Observed {
+                batch: ienv.batch(),
+                instructions: ienv.instructions(),
+                envs: ienv.envs(),
+                steps,
+                returns,
+            })
+            .map_err(Error::Observer)?;
+        }
+        Ok(())
+    };
+    observe(&ienv, &steps, &reward)?;
+    while job.iter().any(Option::is_some) {
+        let (batch, instructions) = ienv.parts();
+        agent.act(batch, instructions, &mut actions)?;
+        ienv.step(&actions)?;
+        let batch = ienv.batch();
+        for i in 0..slots {
+            if job[i].is_none() || batch.is_first(i) {
+                continue;
+            }
+            reward[i] += batch.rewards[i];
+            steps[i] += 1;
+        }
+        observe(&ienv, &steps, &reward)?;
+        let batch = ienv.batch();
+        for i in 0..slots {
+            let Some(j) = job[i] else { continue };
+            if !batch.is_last(i) {
+                continue;
+            }
+            let stats = ienv.instructions().stats(i);
+            let solved = batch.solved[i] != 0;
+            let failure = if solved {
+                None
+            } else if batch.diverged[i] != 0 {
+                Some(Failure::Diverged)
+            } else if agent.unsolvable(i) {
+                Some(Failure::UnsolvableState)
+            } else if stats.timed_out > 0 {
+                Some(Failure::InstructionTimeout)
+            } else {
+                Some(Failure::TimeLimit)
+            };
+            records[j] = Some(EpisodeRecord {
+                difficulty,
+                seed: seeds[j],
+                solved,
+                reward: reward[i],
+                steps: steps[i],
+                failure,
+                instructions: [stats.issued, stats.completed, stats.timed_out],
+            });
+            progress();
+            reward[i] = 0.0;
+            steps[i] = 0;
+            job[i] = (next < seeds.len()).then_some(next);
+            if let Some(j) = job[i] {
+                reseed.push((i, seeds[j]));
+                next += 1;
+            }
+        }
+        for (i, seed) in reseed.drain(..) {
+            ienv.env_mut().set_next_seed(i, seed);
+        }
+    }
+    Ok(records.into_iter().map(|r| r.expect("every seed ran")).collect())
+}
+
+fn summarise<'a>(difficulty: Option<Difficulty>, eps: impl Iterator<Item = &'a EpisodeRecord>) -> DifficultyReport {
     let eps: Vec<&EpisodeRecord> = eps.collect();
     let n = eps.len().max(1) as f64;
     let mean = |f: &dyn Fn(&EpisodeRecord) -> f64| eps.iter().map(|e| f(e)).sum::<f64>() / n;
@@ -282,20 +372,20 @@ impl EvalReport {
     /// The paper's table layout: success per difficulty, reward on the hardest, then details.
     pub fn markdown(&self) -> String {
         let mut s = String::new();
-        let label = |d: u8| match d {
-            0 => "level set".to_string(),
-            1 => "easy (1)".to_string(),
-            4 => "medium (4)".to_string(),
-            5 => "hard (5)".to_string(),
-            d => format!("level {d}"),
+        let label = |d: Option<Difficulty>| match d {
+            None => "level set".to_string(),
+            Some(Difficulty::Easy) => "easy (1)".to_string(),
+            Some(Difficulty::Medium) => "medium (4)".to_string(),
+            Some(Difficulty::Hard) => "hard (5)".to_string(),
+            Some(d) => format!("level {d}"),
         };
         let hardest = self.difficulties.iter().max_by_key(|d| d.difficulty);
         s.push_str(&format!(
             "Agent `{}`, {} episodes per difficulty, time limit {} steps ({:.0} s), {:.1} s wall on {} threads.\n\n",
             self.agent,
             self.config.episodes,
-            self.config.time_limit,
-            self.config.time_limit as f64 * self.config.env.control_dt as f64,
+            self.config.time_limit.steps(),
+            self.config.time_limit.seconds(self.config.env.control_dt),
             self.wall_seconds,
             self.threads
         ));
@@ -327,7 +417,7 @@ impl EvalReport {
             };
             s.push_str(&format!(
                 "| {} | {} | {:.1}% | {:.2} +- {:.2} | {:.0} | {:.0} | {} / {} / {} | {} |\n",
-                d.difficulty,
+                d.difficulty.map_or("level set".to_string(), |d| d.to_string()),
                 d.episodes,
                 100.0 * d.success_rate,
                 d.reward_mean,

@@ -1,30 +1,39 @@
 //! Agents for mujoban-rs and the evaluation harness of the paper.
 //!
-//! How the types connect: an [`Agent`] acts once per control step. A [`ModularAgent`] is a
-//! [`Planner`] (abstract state -> instruction) plus a `sim` instruction
-//! [`Controller`](mujoban_sim::instruction::Controller) (instruction -> torques). The classical
-//! agent ([`classical_agent`]) combines the [`OraclePlanner`] (the solver of `levels`) with the
-//! [`ScriptedController`]; learned modules will plug into the same traits. [`evaluate`] runs
-//! the paper's protocol over many episodes on all cores.
+//! How the types connect: an [`Agent`] acts on a whole [`Batch`](mujoban_sim::Batch) of
+//! slots per control step and declares the observations it [`Needs`] (pixels or not).
+//! [`evaluate`] runs the paper's protocol on the batched environment (`sim`'s `VecEnv`, or
+//! `render`'s `PixelVecEnv` when pixels are needed) under `sim`'s instruction layer
+//! ([`InstructionEnv`](mujoban_sim::instruction::InstructionEnv), the one implementation of
+//! instruction completion and timeout). A [`ModularAgent`] is one [`Planner`] (abstract state
+//! -> instruction) and one [`Controller`] (goal -> torques) per slot; the classical agent
+//! ([`classical_agent`]) combines the [`OraclePlanner`] (the solver of `levels`) with the
+//! [`ScriptedController`]. The registry ([`AgentSpec`], [`build_agent`]) names agents the way
+//! the paper's table composes them (perception / planner / controller).
 //!
-//! The neural modules (burn; MPO training) come with their issues; this crate will be the only
-//! one that knows burn.
+//! The learned modules are built from `mujoban-learn` (burn networks, MPO, replay) and plug
+//! into the same traits.
 
-pub mod abstract_state;
 pub mod agent;
 pub mod classical;
+pub mod controller;
 pub mod error;
 pub mod eval;
 pub mod modular;
 pub mod oracle;
 pub mod planner;
+pub mod random;
+pub mod registry;
 pub mod scripted;
 
-pub use agent::{Agent, AgentStats};
+pub use agent::{Agent, Needs};
 pub use classical::classical_agent;
+pub use controller::Controller;
 pub use error::{Error, Result};
-pub use eval::{EvalConfig, EvalReport, Failure, evaluate};
+pub use eval::{EvalConfig, EvalReport, Failure, evaluate, run_episodes};
 pub use modular::ModularAgent;
 pub use oracle::OraclePlanner;
 pub use planner::Planner;
+pub use random::RandomAgent;
+pub use registry::{AgentSpec, ControllerKind, PerceptionKind, PlannerKind, build_agent};
 pub use scripted::{ScriptedConfig, ScriptedController};

@@ -1,44 +1,56 @@
-//! A modular agent: a planner issues instructions, a controller executes them, and the
-//! privileged completion test (or the 120-step instruction limit, forcing completion as at
-//! evaluation) decides when the planner speaks again.
+//! A modular agent made of one planner and one controller per slot: the planner speaks when
+//! the instruction layer says a slot is pending (its instruction completed, timed out, or the
+//! episode started), the controller turns the slot's goal into torques. Planning and control
+//! run in parallel over slots (rayon); issuing goes through the layer's [`Instructions`],
+//! the one implementation of completion and timeout.
 
-use crate::agent::{Agent, AgentStats};
+use crate::agent::Agent;
+use crate::controller::Controller;
+use crate::error::Result;
 use crate::planner::Planner;
-use mujoban_sim::TimeStep;
-use mujoban_sim::instruction::{Controller, Goal, INSTRUCTION_TIME_LIMIT, Instruction};
+use mujoban_sim::Batch;
+use mujoban_sim::instruction::{Instruction, Instructions};
+use rayon::prelude::*;
 
-/// Planner + controller.
+/// Makes a fresh module for a new slot.
+pub type Factory<T> = Box<dyn Fn() -> Box<T> + Send + Sync>;
+
+struct SlotModules {
+    planner: Box<dyn Planner>,
+    controller: Box<dyn Controller>,
+    unsolvable: bool,
+    plan: Option<Instruction>,
+}
+
+/// Planner + controller, per slot.
 pub struct ModularAgent {
     name: String,
-    planner: Box<dyn Planner>,
-    controller: Box<dyn Controller + Send>,
-    limit: u32,
-    goal: Option<Goal>,
-    steps: u32,
-    stats: AgentStats,
+    make_planner: Factory<dyn Planner>,
+    make_controller: Factory<dyn Controller>,
+    slots: Vec<SlotModules>,
 }
 
 impl ModularAgent {
-    /// An agent named `name` from its two modules.
-    pub fn new(
-        name: &str,
-        planner: Box<dyn Planner>,
-        controller: Box<dyn Controller + Send>,
-    ) -> ModularAgent {
+    /// An agent named `name` whose slots get modules from the two factories.
+    pub fn new(name: &str, make_planner: Factory<dyn Planner>, make_controller: Factory<dyn Controller>) -> ModularAgent {
         ModularAgent {
             name: name.to_string(),
-            planner,
-            controller,
-            limit: INSTRUCTION_TIME_LIMIT,
-            goal: None,
-            steps: 0,
-            stats: AgentStats::default(),
+            make_planner,
+            make_controller,
+            slots: Vec::new(),
         }
     }
 
-    /// The goal being pursued.
-    pub fn goal(&self) -> Option<&Goal> {
-        self.goal.as_ref()
+    fn ensure_slots(&mut self, n: usize) {
+        while self.slots.len() < n {
+            self.slots.push(SlotModules {
+                planner: (self.make_planner)(),
+                controller: (self.make_controller)(),
+                unsolvable: false,
+                plan: None,
+            });
+        }
+        self.slots.truncate(n);
     }
 }
 
@@ -47,43 +59,47 @@ impl Agent for ModularAgent {
         &self.name
     }
 
-    fn reset(&mut self, _first: &TimeStep) {
-        self.planner.reset();
-        self.goal = None;
-        self.steps = 0;
-        self.stats = AgentStats::default();
-    }
-
-    fn act(&mut self, ts: &TimeStep, action: &mut [f32]) {
-        let obs = &ts.observation;
-        if let Some(goal) = &self.goal {
-            if goal.is_complete(obs) {
-                self.stats.completed += 1;
-                self.goal = None;
-            } else if self.steps >= self.limit {
-                self.stats.timed_out += 1;
-                self.goal = None;
+    fn act(&mut self, batch: &Batch, instructions: &mut Instructions, actions: &mut [f32]) -> Result<()> {
+        let n = batch.len();
+        self.ensure_slots(n);
+        let a = actions.len() / n.max(1);
+        // Plan for pending slots (in parallel: the solver is the expensive part).
+        let pending: &Instructions = instructions;
+        self.slots.par_iter_mut().enumerate().for_each(|(i, s)| {
+            if batch.is_first(i) {
+                s.planner.reset();
+                s.unsolvable = false;
+            }
+            s.plan = None;
+            if pending.is_pending(i) && !batch.is_last(i) {
+                s.plan = Some(s.planner.plan(&batch.slot(i)));
+                s.unsolvable |= s.planner.stuck();
+            }
+        });
+        for (i, s) in self.slots.iter().enumerate() {
+            if let Some(instruction) = s.plan {
+                instructions.issue(i, instruction, &batch.slot(i));
             }
         }
-        if self.goal.is_none() {
-            let instruction = self.planner.plan(obs);
-            self.stats.unsolvable |= self.planner.stuck();
-            let goal = Goal::new(instruction, obs);
-            self.controller.begin(&goal, obs);
-            self.stats.issued += 1;
-            self.steps = 0;
-            self.goal = Some(goal);
-        }
-        let goal = self.goal.as_ref().expect("set above");
-        self.controller.act(goal, obs, action);
-        self.steps += 1;
+        let issued: &Instructions = instructions;
+        self.slots
+            .par_iter_mut()
+            .zip(actions.par_chunks_mut(a.max(1)))
+            .enumerate()
+            .for_each(|(i, (s, action))| match issued.goal(i) {
+                Some(goal) if !batch.is_last(i) => {
+                    let obs = batch.slot(i);
+                    if s.plan.is_some() {
+                        s.controller.begin(goal, &obs);
+                    }
+                    s.controller.act(goal, &obs, action);
+                }
+                _ => action.fill(0.0),
+            });
+        Ok(())
     }
 
-    fn instruction(&self) -> Option<Instruction> {
-        self.goal.map(|g| g.instruction)
-    }
-
-    fn stats(&self) -> AgentStats {
-        self.stats
+    fn unsolvable(&self, slot: usize) -> bool {
+        self.slots.get(slot).is_some_and(|s| s.unsolvable)
     }
 }

@@ -1,12 +1,11 @@
 //! The oracle planner: the push-optimal solver of `levels` on the abstract state, replanning
 //! whenever the state differs from what the plan expected.
 
-use crate::abstract_state::decode;
 use crate::planner::Planner;
 use mujoban_levels::rules::{Outcome, apply_move};
 use mujoban_levels::solver::{Solver, SolverConfig};
 use mujoban_levels::{Direction, Grid, State};
-use mujoban_sim::Observation;
+use mujoban_sim::ObsView;
 use mujoban_sim::instruction::Instruction;
 use std::collections::VecDeque;
 
@@ -69,8 +68,8 @@ impl Planner for OraclePlanner {
         self.replans = 0;
     }
 
-    fn plan(&mut self, obs: &Observation) -> Instruction {
-        let Some((grid, state)) = decode(&obs.abstract_state) else {
+    fn plan(&mut self, obs: &ObsView) -> Instruction {
+        let Some((grid, state)) = obs.abstract_view().decode() else {
             return Instruction::Stay;
         };
         if self.expected != Some(state) || self.plan.is_empty() {
@@ -99,10 +98,11 @@ impl Planner for OraclePlanner {
 mod tests {
     use super::*;
     use mujoban_levels::{Level, parse_level};
+    use mujoban_sim::Observation;
 
     fn obs_of(level: &Level) -> Observation {
         let mut o = Observation::empty(level.num_boxes());
-        mujoban_levels::env::write_layers(level.grid(), level.state(), &mut o.abstract_state);
+        mujoban_levels::encoding::encode(level.grid(), level.state(), &mut o.abstract_state);
         o
     }
 
@@ -112,15 +112,15 @@ mod tests {
     fn follows_the_plan_while_the_world_agrees_and_replans_when_not() {
         let level = parse_level(ROOM, "t").unwrap();
         let mut p = OraclePlanner::default();
-        assert_eq!(p.plan(&obs_of(&level)), Instruction::East);
+        assert_eq!(p.plan(&obs_of(&level).view()), Instruction::East);
         assert_eq!(p.replans, 1);
         // The world did what was expected: no new search.
         let mut s = *level.state();
         apply_move(level.grid(), &mut s, Direction::East);
-        assert_eq!(p.plan(&obs_of(&level.with_state(s))), Instruction::East);
+        assert_eq!(p.plan(&obs_of(&level.with_state(s)).view()), Instruction::East);
         assert_eq!(p.replans, 1);
         // The walker ended somewhere else (say the move failed): the planner searches again.
-        assert_eq!(p.plan(&obs_of(&level)), Instruction::East);
+        assert_eq!(p.plan(&obs_of(&level).view()), Instruction::East);
         assert_eq!(p.replans, 2);
         assert!(!p.stuck());
     }
@@ -130,7 +130,7 @@ mod tests {
         let dead = "##########\n#@      $#\n#       .#\n#        #\n#        #\n#        #\n#        #\n#        #\n#        #\n##########";
         let level = parse_level(dead, "t").unwrap();
         let mut p = OraclePlanner::default();
-        assert_eq!(p.plan(&obs_of(&level)), Instruction::Stay);
+        assert_eq!(p.plan(&obs_of(&level).view()), Instruction::Stay);
         assert!(p.stuck());
     }
 }

@@ -8,9 +8,10 @@
 //! centre of the cell the box left, which is where the completion test wants the walker.
 
 use glam::Vec2;
-use mujoban_sim::instruction::{Controller, Goal};
+use crate::controller::Controller;
+use mujoban_sim::instruction::Goal;
 use mujoban_sim::{
-    Observation,
+    ObsView,
     walker::BALL_RADIUS,
     world::{BOX_HALF_EXTENTS, GROUND_FRICTION},
 };
@@ -126,7 +127,7 @@ const CONTACT: f32 = BALL_RADIUS + BOX_HALF_EXTENTS.x;
 const BOX_DECELERATION: f32 = GROUND_FRICTION * 9.81;
 
 impl Controller for ScriptedController {
-    fn begin(&mut self, goal: &Goal, _obs: &Observation) {
+    fn begin(&mut self, goal: &Goal, _obs: &ObsView) {
         self.axis = goal.heading();
         self.phase = if goal.push.is_some() {
             Phase::Push
@@ -135,7 +136,7 @@ impl Controller for ScriptedController {
         };
     }
 
-    fn act(&mut self, goal: &Goal, obs: &Observation, action: &mut [f32]) {
+    fn act(&mut self, goal: &Goal, obs: &ObsView, action: &mut [f32]) {
         let c = &self.config;
         let p = Vec2::new(obs.pose[0], obs.pose[1]);
         let yaw = obs.pose[2];

@@ -9,7 +9,7 @@
 
 use crate::error::{Error, Result};
 use crate::level::Level;
-use crate::text::parse_levels;
+use crate::text::{NamedLevel, parse_levels};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -30,42 +30,21 @@ impl Collection {
     /// Loads every `.txt` file of `dir` (not recursively), in file-name order; `dir` may also
     /// be a single level file.
     pub fn load(dir: &Path) -> Result<Collection> {
-        let io = |source| Error::Io {
-            path: dir.to_path_buf(),
-            source,
-        };
-        let mut paths: Vec<PathBuf> = if dir.is_file() {
-            vec![dir.to_path_buf()]
-        } else {
-            std::fs::read_dir(dir)
-                .map_err(io)?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.is_file() && p.extension().is_some_and(|e| e == "txt"))
-                .collect()
-        };
-        paths.sort();
-        let parsed: Vec<(PathBuf, Vec<Level>)> = paths
-            .into_par_iter()
-            .map(|path| {
-                let text = std::fs::read_to_string(&path).map_err(|source| Error::Io {
-                    path: path.clone(),
-                    source,
-                })?;
-                let levels = parse_levels(&text, &path.display().to_string())?;
-                Ok((path, levels.into_iter().map(|n| n.level).collect()))
-            })
-            .collect::<Result<_>>()?;
+        let parsed = parse_files(dir)?;
         let total = parsed.iter().map(|(_, l)| l.len()).sum();
-        if total == 0 {
-            return Err(Error::Empty(dir.to_path_buf()));
-        }
         let mut levels = Vec::with_capacity(total);
         let mut files = Vec::with_capacity(parsed.len());
-        for (path, mut file_levels) in parsed {
+        for (path, file_levels) in parsed {
             files.push((path, file_levels.len()));
-            levels.append(&mut file_levels);
+            levels.extend(file_levels.into_iter().map(|n| n.level));
         }
         Ok(Collection { levels, files })
+    }
+
+    /// Every level of `dir` (a level file, or the `.txt` files of a directory in name order)
+    /// with its name, for tools that print names.
+    pub fn load_named(dir: &Path) -> Result<Vec<NamedLevel>> {
+        Ok(parse_files(dir)?.into_iter().flat_map(|(_, l)| l).collect())
     }
 
     /// Loads `path` if given, else the directory named by `MUJOBAN_BOXOBAN_DIR`.
@@ -125,4 +104,38 @@ impl Collection {
         let i = ChaCha8Rng::seed_from_u64(seed).random_range(0..self.levels.len());
         (i, &self.levels[i])
     }
+}
+
+/// Parses `dir` (a file, or the `.txt` files of a directory in name order) in parallel; an
+/// error if it holds no level.
+fn parse_files(dir: &Path) -> Result<Vec<(PathBuf, Vec<NamedLevel>)>> {
+    let io = |source| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    };
+    let mut paths: Vec<PathBuf> = if dir.is_file() {
+        vec![dir.to_path_buf()]
+    } else {
+        std::fs::read_dir(dir)
+            .map_err(io)?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.is_file() && p.extension().is_some_and(|e| e == "txt"))
+            .collect()
+    };
+    paths.sort();
+    let parsed: Vec<(PathBuf, Vec<NamedLevel>)> = paths
+        .into_par_iter()
+        .map(|path| {
+            let text = std::fs::read_to_string(&path).map_err(|source| Error::Io {
+                path: path.clone(),
+                source,
+            })?;
+            let levels = parse_levels(&text, &path.display().to_string())?;
+            Ok((path, levels))
+        })
+        .collect::<Result<_>>()?;
+    if parsed.iter().all(|(_, l)| l.is_empty()) {
+        return Err(Error::Empty(dir.to_path_buf()));
+    }
+    Ok(parsed)
 }

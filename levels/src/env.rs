@@ -16,9 +16,6 @@ use crate::rules::{self, Outcome, RewardConfig};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
-/// Number of channels of the abstract observation: wall, target, player, box.
-pub const CHANNELS: usize = 4;
-
 /// Where `reset(seed)` takes its level from.
 #[derive(Clone, Debug)]
 pub enum LevelSource {
@@ -164,25 +161,14 @@ impl SokobanEnv {
     /// Writes the abstract observation, `H x W x 4` booleans as 0/1 bytes in row-major order
     /// with channels wall, target, player, box. `out` must hold `H * W * 4` bytes.
     pub fn write_observation(&self, out: &mut [u8]) {
-        write_layers(&self.grid, &self.state, out);
-    }
-}
-
-/// Writes a position as `H x W x 4` 0/1 bytes, row-major, channels wall, target, player, box
-/// (the abstract state of WORLD.md section 8). `out` must hold `H * W * 4` bytes.
-pub fn write_layers(grid: &Grid, state: &State, out: &mut [u8]) {
-    assert_eq!(out.len(), grid.cells() * CHANNELS, "observation buffer size");
-    for (cell, px) in out.chunks_exact_mut(CHANNELS).enumerate() {
-        px[0] = grid.is_wall(cell) as u8;
-        px[1] = grid.is_target(cell) as u8;
-        px[2] = (cell == state.player) as u8;
-        px[3] = state.boxes.contains(cell) as u8;
+        crate::encoding::encode(&self.grid, &self.state, out);
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::encoding::CHANNELS;
     use crate::direction::Direction;
 
     fn env(text: &str, max_steps: Option<u32>) -> SokobanEnv {

@@ -19,7 +19,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut env = Env::new(EnvConfig::default())?;
     let t = Instant::now();
     let scenes: Vec<Scene> = (0..max as u64)
-        .map(|seed| env.reset(seed).map(|_| env.scene()))
+        .map(|seed| env.reset(seed).and_then(|_| env.scene()))
         .collect::<Result<_, _>>()?;
     println!("{} scenes in {:.2?}", scenes.len(), t.elapsed());
     let mut scenes = scenes;

@@ -1,14 +1,16 @@
 //! Pixel observations as a layer over `sim`'s environments: [`PixelEnv`] wraps an [`Env`] and
 //! [`PixelVecEnv`] a [`VecEnv`], rendering the egocentric image (and optionally the top-down
-//! one) of every slot after each reset and step, all slots in one batch through one renderer.
+//! one) of every slot after each reset and step, all slots in one batch through one renderer,
+//! into the image fields of `sim`'s [`Batch`]. [`PixelVecEnv`] is a [`BatchEnv`], so the
+//! instruction layer, training and evaluation run on it as on a plain [`VecEnv`].
 //!
 //! The abstract `pixel_layer` and every other observation stay in `sim`; this layer only adds
 //! images, so an agent that needs no pixels pays nothing for them.
 
-use mujoban_sim::{Env, Scene, TimeStep, VecBuffers, VecEnv};
+use mujoban_sim::{Batch, BatchEnv, Env, Scene, TimeStep, VecEnv};
 
 use crate::config::RendererConfig;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::renderer::Renderer;
 
 /// Which images the pixel layer renders, and how.
@@ -104,8 +106,8 @@ impl PixelEnv {
 
     fn refresh(&mut self) -> Result<()> {
         match self.scene.first_mut() {
-            Some(scene) => self.env.fill_scene(scene),
-            None => self.scene.push(self.env.scene()),
+            Some(scene) => self.env.fill_scene(scene)?,
+            None => self.scene.push(self.env.scene()?),
         }
         self.pixels.render(&self.scene)
     }
@@ -136,58 +138,86 @@ impl PixelEnv {
     }
 }
 
-/// A batch of environments with pixel observations, rendered in one batch per step.
+/// A batch of environments with pixel observations, rendered in one batch per step into
+/// the image fields of the [`Batch`] (`egocentric`, and `top_down` when configured).
 pub struct PixelVecEnv {
     vec: VecEnv,
     scenes: Vec<Scene>,
-    pixels: Pixels,
+    ego: Renderer,
+    top: Option<Renderer>,
 }
 
 impl PixelVecEnv {
     /// Wraps `vec`, opening one renderer for all its slots.
-    pub fn new(vec: VecEnv, config: &PixelConfig) -> Result<PixelVecEnv> {
+    pub fn new(mut vec: VecEnv, config: &PixelConfig) -> Result<PixelVecEnv> {
         let slots = vec.len();
+        let Pixels { ego, top, .. } = Pixels::new(config, slots)?;
+        let (_, batch) = vec.envs_and_batch_mut();
+        let size = |r: &Renderer| (r.config().height as usize, r.config().width as usize);
+        batch.egocentric_size = size(&ego);
+        batch.egocentric = vec![0; slots * ego.image_bytes()];
+        if let Some(top) = &top {
+            batch.top_down_size = size(top);
+            batch.top_down = vec![0; slots * top.image_bytes()];
+        }
         Ok(PixelVecEnv {
             vec,
             scenes: Vec::with_capacity(slots),
-            pixels: Pixels::new(config, slots)?,
+            ego,
+            top,
         })
     }
 
     /// Resets every slot (see [`VecEnv::reset`]) and renders their first images.
-    pub fn reset(&mut self, seed: u64) -> Result<&VecBuffers> {
+    pub fn reset(&mut self, seed: u64) -> Result<&Batch> {
         self.vec.reset(seed)?;
         self.refresh()?;
-        Ok(self.vec.buffers())
+        Ok(self.vec.batch())
+    }
+
+    /// Resets slot `i` with `seeds[i]` and renders the first images.
+    pub fn reset_with_seeds(&mut self, seeds: &[u64]) -> Result<&Batch> {
+        self.vec.reset_with_seeds(seeds)?;
+        self.refresh()?;
+        Ok(self.vec.batch())
     }
 
     /// Steps every slot (see [`VecEnv::step`], auto-reset included) and renders the images.
-    pub fn step(&mut self, actions: &[f32]) -> Result<&VecBuffers> {
+    pub fn step(&mut self, actions: &[f32]) -> Result<&Batch> {
         self.vec.step(actions)?;
         self.refresh()?;
-        Ok(self.vec.buffers())
+        Ok(self.vec.batch())
     }
 
     fn refresh(&mut self) -> Result<()> {
-        let envs = self.vec.envs();
+        let (envs, batch) = self.vec.envs_and_batch_mut();
         if self.scenes.len() != envs.len() {
-            self.scenes = envs.iter().map(Env::scene).collect();
+            self.scenes = envs.iter().map(Env::scene).collect::<std::result::Result<_, _>>()?;
         } else {
             for (env, scene) in envs.iter().zip(&mut self.scenes) {
-                env.fill_scene(scene);
+                env.fill_scene(scene)?;
             }
         }
-        self.pixels.render(&self.scenes)
+        self.ego.render_egocentric_into(&self.scenes, &mut batch.egocentric)?;
+        if let Some(top) = &mut self.top {
+            top.render_top_down_into(&self.scenes, &mut batch.top_down)?;
+        }
+        Ok(())
+    }
+
+    /// The outputs of the last call, images included.
+    pub fn batch(&self) -> &Batch {
+        self.vec.batch()
     }
 
     /// Egocentric images of every slot, `[B, H, W, 3]` RGB bytes.
     pub fn egocentric(&self) -> &[u8] {
-        &self.pixels.ego_pixels
+        &self.vec.batch().egocentric
     }
 
     /// Top-down images of every slot, `[B, H, W, 3]`, if configured.
     pub fn top_down(&self) -> Option<&[u8]> {
-        self.pixels.top.as_ref().map(|_| &self.pixels.top_pixels[..])
+        self.top.as_ref().map(|_| &self.vec.batch().top_down[..])
     }
 
     /// The scenes of the latest state, one per slot (after the first reset).
@@ -202,6 +232,42 @@ impl PixelVecEnv {
 
     /// The egocentric renderer (for its size and adapter).
     pub fn renderer(&self) -> &Renderer {
-        &self.pixels.ego
+        &self.ego
+    }
+}
+
+impl BatchEnv for PixelVecEnv {
+    type Error = Error;
+
+    fn num_slots(&self) -> usize {
+        self.vec.len()
+    }
+
+    fn action_dim(&self) -> usize {
+        self.vec.action_dim()
+    }
+
+    fn reset(&mut self, seed: u64) -> Result<&Batch> {
+        PixelVecEnv::reset(self, seed)
+    }
+
+    fn reset_with_seeds(&mut self, seeds: &[u64]) -> Result<&Batch> {
+        PixelVecEnv::reset_with_seeds(self, seeds)
+    }
+
+    fn set_next_seed(&mut self, slot: usize, seed: u64) {
+        BatchEnv::set_next_seed(&mut self.vec, slot, seed);
+    }
+
+    fn step(&mut self, actions: &[f32]) -> Result<&Batch> {
+        PixelVecEnv::step(self, actions)
+    }
+
+    fn batch(&self) -> &Batch {
+        self.vec.batch()
+    }
+
+    fn envs(&self) -> &[Env] {
+        self.vec.envs()
     }
 }

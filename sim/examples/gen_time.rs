@@ -1,7 +1,7 @@
 //! Time of a reset (level generation + world build) per difficulty: `gen_time`.
 use mujoban_sim::{Env, EnvConfig, LevelSource};
 fn main() {
-    for d in 1..=5u8 {
+    for d in mujoban_levels::Difficulty::ALL {
         let mut env = Env::new(EnvConfig {
             level: LevelSource::Generated { difficulty: d },
             ..EnvConfig::default()
@@ -12,7 +12,7 @@ fn main() {
             env.reset_info(s).unwrap();
         }
         let gen_ = t0.elapsed().as_secs_f64() / 50.0;
-        let l = mujoban_levels::generate(mujoban_levels::Difficulty::from_number(d).unwrap(), 3).unwrap();
+        let l = mujoban_levels::generate(d, 3).unwrap();
         let t1 = std::time::Instant::now();
         for _ in 0..200 {
             std::hint::black_box(mujoban_sim::World::new(&l, env.config(), 0.0));

@@ -5,8 +5,10 @@ use mujoban_sim::{EnvConfig, LevelSource, RandomPolicy, StepType, VecEnv};
 fn main() {
     let episodes: usize = std::env::args().nth(1).map_or(200, |s| s.parse().unwrap());
     let config = EnvConfig {
-        level: LevelSource::Generated { difficulty: 5 },
-        time_limit: 400,
+        level: LevelSource::Generated {
+            difficulty: mujoban_levels::Difficulty::Hard,
+        },
+        time_limit: mujoban_sim::TimeLimit::from_steps(400).unwrap(),
         ..EnvConfig::default()
     };
     let b = 16;

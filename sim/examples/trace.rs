@@ -21,7 +21,7 @@ fn run(
         pegs,
         spawn_yaw: Some(yaw),
         physics: p,
-        time_limit: 10000,
+        time_limit: mujoban_sim::TimeLimit::from_steps(10_000).unwrap(),
         ..EnvConfig::default()
     };
     let mut env = Env::new(cfg).unwrap();

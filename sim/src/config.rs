@@ -2,15 +2,13 @@
 //! [`Error::InvalidConfig`].
 
 use crate::error::{Error, Result};
+use crate::time_limit::TimeLimit;
+use mujoban_levels::Difficulty;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 /// Control step of the original (WORLD.md section 6), seconds.
 pub const CONTROL_DT: f32 = 0.05;
-/// Training time limit: 45 s of 0.05 s steps (WORLD.md section 6).
-pub const TRAIN_TIME_LIMIT: u32 = 900;
-/// Evaluation time limit: 240 s of 0.05 s steps (WORLD.md section 6).
-pub const EVAL_TIME_LIMIT: u32 = 4800;
 /// Default physics substep, seconds (1/60 s, 3 substeps per control step): the largest that
 /// passes the fidelity tests with [`DEFAULT_SOLVER_ITERATIONS`] and
 /// [`DEFAULT_PGS_ITERATIONS`] (see `sim/README.md` for the trade-off table).
@@ -25,7 +23,7 @@ pub const DEFAULT_SOLVER_ITERATIONS: usize = 4;
 /// at 0.2 s falls 15-40% short of the original (table in `sim/README.md`).
 pub const DEFAULT_PGS_ITERATIONS: usize = 12;
 /// Side of the square arena every level is padded to, cells (WORLD.md section 10).
-pub const ARENA_SIZE: usize = 10;
+pub const ARENA_SIZE: usize = mujoban_levels::difficulty::PADDED_SIZE;
 
 /// Which body the agent drives.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -40,10 +38,10 @@ pub enum WalkerKind {
 /// Where the levels of the episodes come from.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum LevelSource {
-    /// Generated levels of the paper's difficulty 1..=5, one per episode seed.
+    /// Generated levels of one of the paper's difficulties, one per episode seed.
     Generated {
         /// Difficulty 1 (5x5, 1 box) to 5 (10x10, 4 boxes), WORLD.md section 10.
-        difficulty: u8,
+        difficulty: Difficulty,
     },
     /// A directory of Boxoban files; each episode samples one level from the episode seed.
     Boxoban {
@@ -64,7 +62,9 @@ pub enum LevelSource {
 
 impl Default for LevelSource {
     fn default() -> Self {
-        LevelSource::Generated { difficulty: 5 }
+        LevelSource::Generated {
+            difficulty: Difficulty::Hard,
+        }
     }
 }
 
@@ -107,9 +107,9 @@ pub struct EnvConfig {
     pub level: LevelSource,
     /// Control step, seconds (default [`CONTROL_DT`] = 0.05).
     pub control_dt: f32,
-    /// Episode length limit in control steps, a truncation (default [`TRAIN_TIME_LIMIT`] =
-    /// 900; [`EVAL_TIME_LIMIT`] = 4800 for evaluation).
-    pub time_limit: u32,
+    /// Episode length limit, a truncation (default [`TimeLimit::TRAIN`] = 900 steps;
+    /// [`TimeLimit::EVAL`] = 4800 for evaluation).
+    pub time_limit: TimeLimit,
     /// A box activates a pad when its centre is within this distance of the pad centre in both
     /// x and y, metres (default 0.1, WORLD.md section 4).
     pub pad_tolerance: f32,
@@ -127,7 +127,7 @@ impl Default for EnvConfig {
             pegs: true,
             level: LevelSource::default(),
             control_dt: CONTROL_DT,
-            time_limit: TRAIN_TIME_LIMIT,
+            time_limit: TimeLimit::TRAIN,
             pad_tolerance: 0.1,
             physics: PhysicsConfig::default(),
             spawn_yaw: None,
@@ -176,9 +176,6 @@ impl EnvConfig {
                 "must be in 1..=64",
             ));
         }
-        if self.time_limit == 0 {
-            return Err(invalid("time_limit", self.time_limit, "must be at least 1 step"));
-        }
         if !(self.pad_tolerance.is_finite() && (0.0..0.5).contains(&self.pad_tolerance)) {
             return Err(invalid(
                 "pad_tolerance",
@@ -190,11 +187,6 @@ impl EnvConfig {
             && !y.is_finite()
         {
             return Err(invalid("spawn_yaw", y, "must be finite"));
-        }
-        if let LevelSource::Generated { difficulty } = self.level
-            && !(1..=5).contains(&difficulty)
-        {
-            return Err(invalid("level.difficulty", difficulty, "must be in 1..=5"));
         }
         Ok(n as u32)
     }
@@ -222,16 +214,6 @@ mod tests {
                 ..
             })
         ));
-        let c = EnvConfig {
-            level: LevelSource::Generated { difficulty: 6 },
-            ..EnvConfig::default()
-        };
-        assert!(c.validate().is_err());
-        let c = EnvConfig {
-            time_limit: 0,
-            ..EnvConfig::default()
-        };
-        assert!(c.validate().is_err());
         let c = EnvConfig {
             pad_tolerance: f32::NAN,
             ..EnvConfig::default()

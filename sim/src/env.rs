@@ -100,6 +100,7 @@ pub struct Env {
     pool: LevelPool,
     action: Vec<f32>,
     episode: Option<Episode>,
+    next_seed: Option<u64>,
 }
 
 impl Env {
@@ -113,6 +114,7 @@ impl Env {
             substeps,
             pool,
             episode: None,
+            next_seed: None,
         })
     }
 
@@ -187,7 +189,7 @@ impl Env {
         validate_action(action, self.action.len())?;
         let ep = self.episode.as_mut().ok_or(Error::NotReset)?;
         if ep.done {
-            let seed = next_episode_seed(ep.seed);
+            let seed = self.next_seed.take().unwrap_or_else(|| next_episode_seed(ep.seed));
             return self.reset_info(seed);
         }
         for (a, &u) in self.action.iter_mut().zip(action) {
@@ -224,7 +226,7 @@ impl Env {
         let reward = pads::reward(&ep.was, &ep.active);
         ep.player = player_cell(&ep.world, ep.player);
         let solved = n == ep.active.len();
-        let truncated = !solved && ep.steps >= self.config.time_limit;
+        let truncated = !solved && ep.steps >= self.config.time_limit.steps();
         ep.done = solved || truncated;
         Ok(StepInfo {
             step_type: if ep.done { StepType::Last } else { StepType::Mid },
@@ -236,18 +238,23 @@ impl Env {
         })
     }
 
-    /// Fills `obs` with the current observation.
-    ///
-    /// # Panics
-    /// If called before the first reset.
-    pub fn observe(&self, obs: &mut Observation) {
-        let ep = self.episode();
+    /// The seed of the episode that the next auto-reset starts, instead of
+    /// [`next_episode_seed`] of the current one (used once).
+    pub fn set_next_seed(&mut self, seed: u64) {
+        self.next_seed = Some(seed);
+    }
+
+    /// Fills `obs` with the current observation; [`Error::NotReset`] before the first reset.
+    pub fn observe(&self, obs: &mut Observation) -> Result<()> {
+        let ep = self.episode.as_ref().ok_or(Error::NotReset)?;
         obs.fill(&ep.level, &ep.world, ep.player);
+        Ok(())
     }
 
     fn time_step(&self, info: StepInfo) -> TimeStep {
         let mut observation = Observation::empty(0);
-        self.observe(&mut observation);
+        let ep = self.episode();
+        observation.fill(&ep.level, &ep.world, ep.player);
         TimeStep {
             step_type: info.step_type,
             reward: info.reward,
@@ -259,6 +266,8 @@ impl Env {
         }
     }
 
+    /// The current episode; only called where a reset has happened (after `reset_info` or on
+    /// a slot of a reset `VecEnv`).
     pub(crate) fn episode(&self) -> &Episode {
         self.episode.as_ref().expect("Env used before reset")
     }
@@ -294,24 +303,21 @@ impl Env {
         self.episode.as_ref().map_or(&[], |e| &e.active)
     }
 
-    /// Fills a scene for the renderer (static shapes only rewritten after a reset).
-    ///
-    /// # Panics
-    /// If called before the first reset.
-    pub fn fill_scene(&self, scene: &mut Scene) {
-        let ep = self.episode();
+    /// Fills a scene for the renderer (static shapes only rewritten after a reset);
+    /// [`Error::NotReset`] before the first reset.
+    pub fn fill_scene(&self, scene: &mut Scene) -> Result<()> {
+        let ep = self.episode.as_ref().ok_or(Error::NotReset)?;
         ep.world
             .fill_scene(scene, ep.static_version, ep.appearance, self.config.pad_tolerance);
+        Ok(())
     }
 
-    /// A fresh scene of the current state.
-    ///
-    /// # Panics
-    /// If called before the first reset.
-    pub fn scene(&self) -> Scene {
-        let ep = self.episode();
-        ep.world
-            .scene(ep.static_version, ep.appearance, self.config.pad_tolerance)
+    /// A fresh scene of the current state; [`Error::NotReset`] before the first reset.
+    pub fn scene(&self) -> Result<Scene> {
+        let ep = self.episode.as_ref().ok_or(Error::NotReset)?;
+        Ok(ep
+            .world
+            .scene(ep.static_version, ep.appearance, self.config.pad_tolerance))
     }
 }
 

@@ -27,7 +27,7 @@ impl LevelPool {
     pub fn new(source: &LevelSource) -> Result<LevelPool> {
         let collection = match source {
             LevelSource::Generated { difficulty } => {
-                return Ok(LevelPool::Generated(Difficulty::from_number(*difficulty)?));
+                return Ok(LevelPool::Generated(*difficulty));
             }
             LevelSource::Inline { text } => {
                 let levels = parse_levels(text, "inline").map_err(|source| Error::Levels {
@@ -80,7 +80,7 @@ mod tests {
 
     #[test]
     fn generated_levels_are_10x10_and_seeded() {
-        for d in 1..=5u8 {
+        for d in Difficulty::ALL {
             let pool = LevelPool::new(&LevelSource::Generated { difficulty: d }).unwrap();
             let l = pool.pick(3).unwrap();
             assert_eq!((l.width(), l.height()), (10, 10));

@@ -1,15 +1,29 @@
 //! The peg Mujoban world in rapier3d and its environment API.
 //!
-//! How the types connect: an [`EnvConfig`] (validated once) names a walker, a level source and
-//! physics parameters. [`Env::reset`] picks a 10x10 level from the seed and builds a fresh
-//! [`World`] (ground, merged walls, grid pegs, boxes and a [`Walker`] in a rapier3d
-//! `PhysicsWorld`); [`Env::step`] applies an action for one 0.05 s control step of physics
-//! substeps and returns a [`TimeStep`] (dm_env semantics) with an [`Observation`].
-//! [`VecEnv`] runs many [`Env`]s with rayon into struct-of-arrays [`VecBuffers`]. A world
-//! describes itself to the renderer as a plain [`Scene`] (no rapier types).
+//! How the types connect:
+//! - [`EnvConfig`] (validated once) names a walker, a [`LevelSource`], a [`TimeLimit`] and
+//!   [`PhysicsConfig`]. [`Env::reset`] picks a 10x10 level from the seed and builds a fresh
+//!   [`World`] (ground, merged walls, grid pegs, boxes and a [`Walker`] in a rapier3d
+//!   `PhysicsWorld`); [`Env::step`] applies an action for one 0.05 s control step of physics
+//!   substeps and returns a [`TimeStep`] (dm_env semantics) with an [`Observation`].
+//! - Batching: [`VecEnv`] runs many [`Env`]s with rayon and writes one [`Batch`] (the
+//!   batched observation, struct of arrays: pose, proprioception, abstract state, box poses,
+//!   step types; images when a pixel layer fills them). Every batched environment implements
+//!   [`BatchEnv`] (`render::PixelVecEnv` too), and [`Batch::slot`] borrows one slot as an
+//!   [`ObsView`], which goals, controllers and planners read.
+//! - The instruction layer ([`instruction`]): [`instruction::InstructionEnv`] wraps any
+//!   [`BatchEnv`] with the per-slot [`instruction::Instructions`] state machine (goals,
+//!   completion labels, the controller's reward, timeouts, abstract transitions for the
+//!   planner's replay).
+//! - Pixels: a world describes itself to the renderer as a plain [`Scene`] (shapes, poses,
+//!   materials, cameras; no rapier types), built in [`scene_builder`].
+//! - Shared definitions come from `levels`: the action order ([`instruction::Instruction`] is
+//!   `levels::Action`) and the abstract-state encoding (`levels::encoding`).
 //!
 //! This is the only crate of the workspace that knows rapier.
 
+pub mod batch;
+pub mod batch_env;
 pub mod config;
 pub mod env;
 pub mod error;
@@ -20,21 +34,26 @@ pub mod pads;
 pub mod policy;
 pub mod scene;
 pub mod scene_builder;
+pub mod time_limit;
 pub mod vec_env;
 pub mod walker;
 pub mod world;
 
 pub use config::{
-    CONTROL_DT, DEFAULT_PGS_ITERATIONS, DEFAULT_SOLVER_ITERATIONS, DEFAULT_SUBSTEP, EVAL_TIME_LIMIT,
-    EnvConfig, LevelSource, PhysicsConfig, TRAIN_TIME_LIMIT, WalkerKind,
+    CONTROL_DT, DEFAULT_PGS_ITERATIONS, DEFAULT_SOLVER_ITERATIONS, DEFAULT_SUBSTEP, EnvConfig,
+    LevelSource, PhysicsConfig, WalkerKind,
 };
 pub use env::{Env, StepInfo, StepType, TimeStep, next_episode_seed};
 pub use error::{Error, Result};
 pub use glam;
-pub use observation::{ABSTRACT_LEN, Observation, PROPRIO_LEN};
+pub use batch::{Batch, MAX_BOXES};
+pub use batch_env::BatchEnv;
+pub use mujoban_levels::encoding::ABSTRACT_LEN;
+pub use observation::{ObsView, Observation, PROPRIO_LEN};
 pub use policy::RandomPolicy;
 pub use scene::{Appearance, Camera, Geometry, Material, Scene, Shape};
 pub use scene_builder::top_down_camera;
-pub use vec_env::{MAX_BOXES, VecBuffers, VecEnv, slot_seed};
+pub use time_limit::TimeLimit;
+pub use vec_env::{VecEnv, slot_seed};
 pub use walker::{RollingBall, Walker, WalkerState};
 pub use world::{Health, World};

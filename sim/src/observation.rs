@@ -1,27 +1,20 @@
 //! What the agent (and, for privileged fields, its critics and rewards) sees after each step
-//! (WORLD.md section 8). Pixels are not here: render a [`Scene`](crate::Scene) for those.
+//! (WORLD.md section 8), for one environment ([`Observation`]) and as a borrowed view of one
+//! slot of a batch ([`ObsView`]); goals, controllers and planners read [`ObsView`] so that
+//! they work the same on a single env and on any slot of a [`Batch`](crate::Batch).
+//!
+//! The abstract state is encoded by `levels` ([`mujoban_levels::encoding`]), the one
+//! definition of its channel order.
 
-use crate::config::ARENA_SIZE;
 use crate::world::{World, world_to_cell};
-use mujoban_levels::Level;
+use mujoban_levels::encoding::{ABSTRACT_LEN, AbstractView, encode};
+use mujoban_levels::{Bits, Level, State};
 use serde::{Deserialize, Serialize};
 
-/// Channels of the abstract state, in order.
-pub const ABSTRACT_CHANNELS: usize = 4;
-/// Channel index of walls.
-pub const CH_WALL: usize = 0;
-/// Channel index of targets.
-pub const CH_TARGET: usize = 1;
-/// Channel index of the player.
-pub const CH_PLAYER: usize = 2;
-/// Channel index of boxes.
-pub const CH_BOX: usize = 3;
-/// Length of the flattened abstract state: 10 x 10 x 4, row-major `[row][col][channel]`.
-pub const ABSTRACT_LEN: usize = ARENA_SIZE * ARENA_SIZE * ABSTRACT_CHANNELS;
 /// Length of the proprioception vector: velocimeter, gyro, accelerometer (3 each).
 pub const PROPRIO_LEN: usize = 9;
 
-/// One observation.
+/// One observation, owned (what [`Env`](crate::Env) returns in a [`TimeStep`](crate::TimeStep)).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Observation {
     /// Head-frame velocimeter (m/s), gyro (rad/s), accelerometer (m/s^2, includes gravity:
@@ -29,13 +22,40 @@ pub struct Observation {
     pub proprio: [f32; PROPRIO_LEN],
     /// Walker `(x, y, yaw)`: ball centre in metres and heading in radians.
     pub pose: [f32; 3],
-    /// Privileged: `[row][col][channel]` booleans as 0/1 (wall, target, player, box) with the
-    /// rounding rule of WORLD.md section 8.
+    /// Privileged: the abstract state (`levels` encoding, 10 x 10 x 4) with the rounding rule
+    /// of WORLD.md section 8.
     pub abstract_state: Vec<u8>,
     /// Privileged: box centres, metres, in level order.
     pub box_poses: Vec<[f32; 3]>,
     /// Privileged: walker linear velocity (world frame, m/s) then angular velocity (rad/s).
     pub walker_velocity: [f32; 6],
+}
+
+/// A borrowed observation of one environment or one slot of a batch. Image fields are empty
+/// when the environment renders no pixels.
+#[derive(Clone, Copy, Debug)]
+pub struct ObsView<'a> {
+    /// See [`Observation::proprio`].
+    pub proprio: &'a [f32; PROPRIO_LEN],
+    /// See [`Observation::pose`].
+    pub pose: &'a [f32; 3],
+    /// See [`Observation::abstract_state`] ([`ABSTRACT_LEN`] bytes).
+    pub abstract_state: &'a [u8],
+    /// See [`Observation::box_poses`] (this slot's boxes only).
+    pub box_poses: &'a [[f32; 3]],
+    /// See [`Observation::walker_velocity`].
+    pub walker_velocity: &'a [f32; 6],
+    /// Egocentric RGB image `[H, W, 3]`, or empty.
+    pub egocentric: &'a [u8],
+    /// Top-down RGB image `[H, W, 3]`, or empty.
+    pub top_down: &'a [u8],
+}
+
+impl ObsView<'_> {
+    /// The abstract state as a [`AbstractView`] of the 10x10 arena.
+    pub fn abstract_view(&self) -> AbstractView<'_> {
+        AbstractView::padded(self.abstract_state).expect("observations hold 10x10x4 abstract states")
+    }
 }
 
 /// Replaces non-finite values by zero so a diverged step never leaks NaN to a learner.
@@ -57,25 +77,21 @@ pub fn player_cell(world: &World, previous: (usize, usize)) -> (usize, usize) {
     if on_box { previous } else { cell }
 }
 
-/// Writes the abstract state into `out` (length [`ABSTRACT_LEN`]).
+/// Writes the abstract state of `world` (walls and targets of `level`, the walker at cell
+/// `player`, each box at the cell its centre rounds to) into `out` ([`ABSTRACT_LEN`] bytes).
 pub fn write_abstract_state(level: &Level, world: &World, player: (usize, usize), out: &mut [u8]) {
     let (w, h) = world.grid_size();
-    let grid = level.grid();
-    out.fill(0);
-    for r in 0..h {
-        for c in 0..w {
-            let cell = grid.index(r, c);
-            let o = (r * w + c) * ABSTRACT_CHANNELS;
-            out[o + CH_WALL] = grid.is_wall(cell) as u8;
-            out[o + CH_TARGET] = grid.is_target(cell) as u8;
-        }
-    }
-    out[(player.0 * w + player.1) * ABSTRACT_CHANNELS + CH_PLAYER] = 1;
+    let mut boxes = Bits::EMPTY;
     for b in world.box_positions() {
         if let Some((r, c)) = world_to_cell(b.truncate(), w, h) {
-            out[(r * w + c) * ABSTRACT_CHANNELS + CH_BOX] = 1;
+            boxes.insert(r * w + c);
         }
     }
+    let state = State {
+        player: player.0 * w + player.1,
+        boxes,
+    };
+    encode(level.grid(), &state, out);
 }
 
 /// Writes proprio, pose and walker velocity (non-finite values as 0).
@@ -120,5 +136,18 @@ impl Observation {
         self.box_poses.clear();
         self.box_poses
             .extend(world.box_positions().map(|b| b.to_array().map(finite_or_zero)));
+    }
+
+    /// A borrowed view (no images).
+    pub fn view(&self) -> ObsView<'_> {
+        ObsView {
+            proprio: &self.proprio,
+            pose: &self.pose,
+            abstract_state: &self.abstract_state,
+            box_poses: &self.box_poses,
+            walker_velocity: &self.walker_velocity,
+            egocentric: &[],
+            top_down: &[],
+        }
     }
 }

@@ -1,10 +1,11 @@
-//! `B` environments stepped in parallel with rayon, writing struct-of-arrays outputs into
-//! preallocated buffers.
+//! `B` environments stepped in parallel with rayon, writing the physical fields of a
+//! [`Batch`] in place (the [`BatchEnv`] of the physics alone).
 //!
 //! Semantics:
 //! - **Seeding**: [`VecEnv::reset`]`(seed)` seeds slot `i`'s first episode with
 //!   [`slot_seed`]`(seed, i)`; later episodes of that slot follow
-//!   [`next_episode_seed`](crate::next_episode_seed). A slot's trajectory therefore depends
+//!   [`next_episode_seed`](crate::next_episode_seed) unless [`BatchEnv::set_next_seed`] names
+//!   another. A slot's trajectory therefore depends
 //!   only on `(seed, i)` and its actions: a `VecEnv` of 1 equals slot 0 of a `VecEnv` of N,
 //!   for any rayon thread count (each slot owns its rapier world; nothing is shared).
 //! - **Auto-reset**: after a slot returns `Last`, its next `step` ignores the slot's action
@@ -12,74 +13,25 @@
 //!   episode's first observation (the dm_env / envpool convention).
 //! - Buffers are written in place on every call; no allocation per step.
 
+use crate::batch::{Batch, MAX_BOXES};
+use crate::batch_env::BatchEnv;
 use crate::config::EnvConfig;
 use crate::env::{Env, StepInfo, validate_action};
 use crate::error::{Error, Result};
-use crate::observation::{ABSTRACT_LEN, PROPRIO_LEN, finite_or_zero, write_abstract_state, write_walker};
+use crate::observation::{PROPRIO_LEN, finite_or_zero, write_abstract_state, write_walker};
+use mujoban_levels::encoding::ABSTRACT_LEN;
 use rayon::prelude::*;
-
-/// Box poses stored per slot in [`VecBuffers::box_poses`]; levels with more boxes report
-/// their true count in `num_boxes` and the first `MAX_BOXES` poses.
-pub const MAX_BOXES: usize = 8;
 
 /// The seed of slot `slot`'s first episode for `VecEnv::reset(seed)`.
 pub fn slot_seed(seed: u64, slot: usize) -> u64 {
     crate::env::next_episode_seed(seed ^ (slot as u64).wrapping_mul(0xd6e8_feb8_6659_fd93))
 }
 
-/// Struct-of-arrays outputs of a [`VecEnv`], `B` = number of slots.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct VecBuffers {
-    /// `[B]` step type as `StepType as u8` (0 first, 1 mid, 2 last).
-    pub step_types: Vec<u8>,
-    /// `[B]` rewards.
-    pub rewards: Vec<f32>,
-    /// `[B]` discounts.
-    pub discounts: Vec<f32>,
-    /// `[B]` 1 where the episode was solved on this step.
-    pub solved: Vec<u8>,
-    /// `[B]` 1 where the time limit ended the episode on this step.
-    pub truncated: Vec<u8>,
-    /// `[B]` 1 where the physics diverged on this step.
-    pub diverged: Vec<u8>,
-    /// `[B * 3]` walker (x, y, yaw).
-    pub pose: Vec<f32>,
-    /// `[B * 9]` velocimeter, gyro, accelerometer (head frame).
-    pub proprio: Vec<f32>,
-    /// `[B * 6]` walker linear and angular velocity (world frame).
-    pub walker_velocity: Vec<f32>,
-    /// `[B * 400]` abstract state, `[slot][row][col][channel]`.
-    pub abstract_state: Vec<u8>,
-    /// `[B * MAX_BOXES * 3]` box centres (unused entries 0).
-    pub box_poses: Vec<f32>,
-    /// `[B]` number of boxes of each slot's level.
-    pub num_boxes: Vec<u8>,
-}
-
-impl VecBuffers {
-    fn new(b: usize) -> VecBuffers {
-        VecBuffers {
-            step_types: vec![0; b],
-            rewards: vec![0.0; b],
-            discounts: vec![1.0; b],
-            solved: vec![0; b],
-            truncated: vec![0; b],
-            diverged: vec![0; b],
-            pose: vec![0.0; b * 3],
-            proprio: vec![0.0; b * PROPRIO_LEN],
-            walker_velocity: vec![0.0; b * 6],
-            abstract_state: vec![0; b * ABSTRACT_LEN],
-            box_poses: vec![0.0; b * MAX_BOXES * 3],
-            num_boxes: vec![0; b],
-        }
-    }
-}
-
 /// A batch of environments.
 pub struct VecEnv {
     envs: Vec<Env>,
     action_dim: usize,
-    buffers: VecBuffers,
+    buffers: Batch,
     infos: Vec<StepInfo>,
     observations: bool,
 }
@@ -100,7 +52,7 @@ impl VecEnv {
         Ok(VecEnv {
             action_dim: envs[0].action_dim(),
             envs,
-            buffers: VecBuffers::new(num_envs),
+            buffers: Batch::new(num_envs),
             infos: vec![StepInfo::FIRST; num_envs],
             observations: true,
         })
@@ -132,19 +84,44 @@ impl VecEnv {
         &self.envs
     }
 
+    /// The slots' environments, mutably: for tests and tools that edit a world by hand
+    /// (which voids the determinism guarantee). The batch is only refreshed by the next step.
+    pub fn envs_mut(&mut self) -> &mut [Env] {
+        &mut self.envs
+    }
+
+    /// The environments and the batch together, for a pixel layer that writes the image
+    /// fields of the batch from the environments' scenes after each step.
+    pub fn envs_and_batch_mut(&mut self) -> (&[Env], &mut Batch) {
+        (&self.envs, &mut self.buffers)
+    }
+
     /// The outputs of the last call.
-    pub fn buffers(&self) -> &VecBuffers {
+    pub fn batch(&self) -> &Batch {
         &self.buffers
     }
 
     /// Resets every slot, slot `i` with [`slot_seed`]`(seed, i)`.
-    pub fn reset(&mut self, seed: u64) -> Result<&VecBuffers> {
+    pub fn reset(&mut self, seed: u64) -> Result<&Batch> {
         self.run(|i, env, _| env.reset_info(slot_seed(seed, i)), None)?;
         Ok(&self.buffers)
     }
 
+    /// Resets slot `i` with `seeds[i]`.
+    pub fn reset_with_seeds(&mut self, seeds: &[u64]) -> Result<&Batch> {
+        if seeds.len() != self.envs.len() {
+            return Err(Error::BatchShape {
+                name: "seeds",
+                expected: self.envs.len(),
+                got: seeds.len(),
+            });
+        }
+        self.run(|i, env, _| env.reset_info(seeds[i]), None)?;
+        Ok(&self.buffers)
+    }
+
     /// Steps every slot; `actions` is `[B * action_dim]`, slot-major.
-    pub fn step(&mut self, actions: &[f32]) -> Result<&VecBuffers> {
+    pub fn step(&mut self, actions: &[f32]) -> Result<&Batch> {
         let (b, a) = (self.envs.len(), self.action_dim);
         if actions.len() != b * a {
             return Err(Error::BatchShape {
@@ -199,6 +176,42 @@ impl VecEnv {
             buf.diverged[i] = info.diverged as u8;
         }
         Ok(())
+    }
+}
+
+impl BatchEnv for VecEnv {
+    type Error = Error;
+
+    fn num_slots(&self) -> usize {
+        self.envs.len()
+    }
+
+    fn action_dim(&self) -> usize {
+        self.action_dim
+    }
+
+    fn reset(&mut self, seed: u64) -> Result<&Batch> {
+        VecEnv::reset(self, seed)
+    }
+
+    fn reset_with_seeds(&mut self, seeds: &[u64]) -> Result<&Batch> {
+        VecEnv::reset_with_seeds(self, seeds)
+    }
+
+    fn set_next_seed(&mut self, slot: usize, seed: u64) {
+        self.envs[slot].set_next_seed(seed);
+    }
+
+    fn step(&mut self, actions: &[f32]) -> Result<&Batch> {
+        VecEnv::step(self, actions)
+    }
+
+    fn batch(&self) -> &Batch {
+        &self.buffers
+    }
+
+    fn envs(&self) -> &[Env] {
+        &self.envs
     }
 }
 

@@ -5,11 +5,13 @@
 use crate::cli::episode::{print_summary, record};
 use anyhow::Result;
 use mujoban_agent::classical_agent;
+use mujoban_levels::Difficulty;
+use mujoban_sim::TimeLimit;
 use std::path::Path;
 use std::time::Instant;
 
 /// Difficulty of the demo level (medium).
-const DEMO_DIFFICULTY: u8 = 4;
+const DEMO_DIFFICULTY: Difficulty = Difficulty::Medium;
 /// Seed of the demo episode.
 const DEMO_SEED: u64 = 3;
 /// Where the video goes.
@@ -29,7 +31,7 @@ pub fn run() -> Result<()> {
         out,
         160,
         2,
-        240.0,
+        TimeLimit::EVAL,
     )?;
     print_summary(&summary, out, t0.elapsed().as_secs_f64());
     println!("\nmore: `mujoban --help` (levels, rollout, render, eval, episode)");

@@ -3,7 +3,7 @@
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use mujoban_levels::solver::{Outcome, SolverConfig};
-use mujoban_levels::{Difficulty, NamedLevel, generate, parse_levels, solve};
+use mujoban_levels::{Collection, Difficulty, NamedLevel, generate, solve};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -80,9 +80,15 @@ pub fn run(args: Args) -> Result<()> {
             max_nodes,
             moves,
         } => {
+            let time_limit = Duration::try_from_secs_f64(time_limit)
+                .ok()
+                .filter(|d| !d.is_zero())
+                .with_context(|| {
+                    format!("--time-limit must be a positive number of seconds, got {time_limit}")
+                })?;
             let config = SolverConfig {
                 max_nodes,
-                time_limit: Duration::from_secs_f64(time_limit),
+                time_limit,
             };
             solve_all(&read_levels(&path)?, &config, moves)
         }
@@ -115,26 +121,7 @@ pub fn run(args: Args) -> Result<()> {
 
 /// Every level of a file, or of the `.txt` files of a directory in name order.
 fn read_levels(path: &Path) -> Result<Vec<NamedLevel>> {
-    let files = if path.is_dir() {
-        let mut files: Vec<PathBuf> = std::fs::read_dir(path)
-            .with_context(|| format!("reading {}", path.display()))?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|e| e == "txt"))
-            .collect();
-        files.sort();
-        files
-    } else {
-        vec![path.to_path_buf()]
-    };
-    let mut out = Vec::new();
-    for file in files {
-        let text = std::fs::read_to_string(&file).with_context(|| format!("reading {}", file.display()))?;
-        out.extend(parse_levels(&text, &file.display().to_string())?);
-    }
-    if out.is_empty() {
-        bail!("no levels in {}", path.display());
-    }
-    Ok(out)
+    Ok(Collection::load_named(path)?)
 }
 
 fn solve_all(levels: &[NamedLevel], config: &SolverConfig, moves: bool) -> Result<()> {

@@ -5,14 +5,15 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use mujoban_render::{Image, PixelConfig, PixelEnv, RendererConfig};
-use mujoban_sim::{Env, EnvConfig, LevelSource, StepType};
+use mujoban_levels::Difficulty;
+use mujoban_sim::{Env, EnvConfig, LevelSource, RandomPolicy, StepType};
 
 /// Arguments of `mujoban render`.
 #[derive(clap::Args)]
 pub struct Args {
     /// Difficulty of the generated level, 1 (5x5, 1 box) to 5 (10x10, 4 boxes).
-    #[arg(long, default_value_t = 5)]
-    difficulty: u8,
+    #[arg(long, default_value = "5")]
+    difficulty: Difficulty,
     /// Episode seed: picks the level, the spawn heading and the wall and floor looks.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -72,13 +73,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     write_pair(&env, &args, &args.out, "")?;
-    let mut rng = args.seed ^ 0x9E37_79B9_7F4A_7C15;
-    let mut action = vec![0.0f32; env.env().action_dim()];
+    let mut policy = RandomPolicy::new(args.seed, env.env().action_dim(), 1);
     for step in 1..=args.steps {
-        for a in &mut action {
-            *a = uniform(&mut rng);
-        }
-        let t = env.step(&action).context("stepping the environment")?;
+        let t = env.step(policy.act()).context("stepping the environment")?;
         write_pair(&env, &args, &args.out, &format!("_{step:04}"))?;
         if t.step_type == StepType::Last {
             println!("episode ended at step {step}");
@@ -110,13 +107,4 @@ fn write_pair(env: &PixelEnv, args: &Args, out: &Path, suffix: &str) -> anyhow::
         top.save_png(&out.join(format!("top{suffix}.png")))?;
     }
     Ok(())
-}
-
-/// A uniform sample in [-1, 1) from a xorshift64* state.
-fn uniform(state: &mut u64) -> f32 {
-    *state ^= *state >> 12;
-    *state ^= *state << 25;
-    *state ^= *state >> 27;
-    let bits = state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 40;
-    bits as f32 / (1u64 << 23) as f32 - 1.0
 }

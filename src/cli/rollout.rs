@@ -1,9 +1,12 @@
 //! `mujoban rollout`: episodes of the physical world under a simple policy, printing returns,
-//! episode lengths and control steps per second.
+//! episode lengths and control steps per second, with or without egocentric pixels.
 
+use super::args::{boxoban_dir, parse_time_limit};
 use anyhow::{Context, Result, bail};
+use mujoban_levels::Difficulty;
+use mujoban_render::{PixelConfig, PixelVecEnv};
 use mujoban_sim::{
-    EVAL_TIME_LIMIT, EnvConfig, LevelSource, PhysicsConfig, RandomPolicy, StepType, VecEnv, WalkerKind,
+    BatchEnv, EnvConfig, LevelSource, PhysicsConfig, RandomPolicy, TimeLimit, VecEnv, WalkerKind,
 };
 use std::path::PathBuf;
 use std::time::Instant;
@@ -24,11 +27,12 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "random")]
     policy: Policy,
     /// Generated levels of this difficulty, 1-5 (ignored with --boxoban or --levels).
-    #[arg(long, default_value_t = 1)]
-    difficulty: u8,
-    /// Sample levels from a Boxoban directory (or file) instead of generating them.
-    #[arg(long)]
-    boxoban: Option<PathBuf>,
+    #[arg(long, default_value = "1")]
+    difficulty: Difficulty,
+    /// Sample levels from a Boxoban directory (or file) instead of generating them; with no
+    /// value, the directory named by MUJOBAN_BOXOBAN_DIR.
+    #[arg(long, num_args = 0..=1)]
+    boxoban: Option<Option<PathBuf>>,
     /// Sample levels from a level file instead of generating them.
     #[arg(long)]
     levels: Option<PathBuf>,
@@ -41,12 +45,16 @@ pub struct Args {
     /// Seed of the VecEnv (slot i uses slot_seed(seed, i)) and of the policy.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Episode time limit in control steps (default 900; 4800 with --eval).
+    /// Episode time limit, seconds of simulated time (default 45 s; 240 s with --eval).
     #[arg(long)]
-    time_limit: Option<u32>,
-    /// Use the evaluation time limit (4800 steps = 240 s).
+    time_limit: Option<f64>,
+    /// Use the evaluation time limit (240 s = 4800 steps).
     #[arg(long)]
     eval: bool,
+    /// Render the egocentric 64x64 image of every slot after every step (the learned
+    /// agent's observation), so the reported rate includes rendering.
+    #[arg(long)]
+    pixels: bool,
     /// Remove the grid pegs.
     #[arg(long)]
     no_pegs: bool,
@@ -66,8 +74,8 @@ pub fn run(args: Args) -> Result<()> {
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
-    let level = match (&args.boxoban, &args.levels) {
-        (Some(dir), _) => LevelSource::Boxoban { dir: dir.clone() },
+    let level = match (boxoban_dir(args.boxoban.clone())?, &args.levels) {
+        (Some(dir), _) => LevelSource::Boxoban { dir },
         (None, Some(path)) => LevelSource::File { path: path.clone() },
         (None, None) => LevelSource::Generated {
             difficulty: args.difficulty,
@@ -77,7 +85,7 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(s) = args.substep {
         physics.substep = s;
     }
-    let config = EnvConfig {
+    let mut config = EnvConfig {
         walker: if args.jumping {
             WalkerKind::JumpingBall
         } else {
@@ -85,16 +93,26 @@ pub fn run(args: Args) -> Result<()> {
         },
         pegs: !args.no_pegs,
         level,
-        time_limit: args.time_limit.unwrap_or(if args.eval {
-            EVAL_TIME_LIMIT
-        } else {
-            EnvConfig::default().time_limit
-        }),
         physics,
         ..EnvConfig::default()
     };
-    let mut env = VecEnv::new(config, args.envs.max(1)).context("building the environments")?;
-    let (b, a) = (env.len(), env.action_dim());
+    config.time_limit = match args.time_limit {
+        Some(seconds) => parse_time_limit(seconds, &config)?,
+        None if args.eval => TimeLimit::EVAL,
+        None => TimeLimit::TRAIN,
+    };
+    let env = VecEnv::new(config, args.envs.max(1)).context("building the environments")?;
+    if args.pixels {
+        let env = PixelVecEnv::new(env, &PixelConfig::default()).context("opening the renderer")?;
+        println!("adapter: {}", env.renderer().adapter());
+        roll(env, &args, "egocentric 64x64 pixels")
+    } else {
+        roll(env, &args, "physics only")
+    }
+}
+
+fn roll<E: BatchEnv>(mut env: E, args: &Args, what: &str) -> Result<()> {
+    let (b, a) = (env.num_slots(), env.action_dim());
     let mut policy = RandomPolicy::new(args.seed, a, 1);
     let mut actions = vec![0.0f32; b * a];
     let mut returns = vec![0.0f64; b];
@@ -111,12 +129,12 @@ pub fn run(args: Args) -> Result<()> {
         let out = env.step(&actions).context("step")?;
         steps += b as u64;
         for i in 0..b {
-            if out.step_types[i] == StepType::First as u8 {
+            if out.is_first(i) {
                 continue;
             }
             returns[i] += out.rewards[i] as f64;
             lengths[i] += 1;
-            if out.step_types[i] == StepType::Last as u8 && finished.len() < args.episodes {
+            if out.is_last(i) && finished.len() < args.episodes {
                 let how = if out.solved[i] == 1 {
                     "solved"
                 } else if out.diverged[i] == 1 {
@@ -155,7 +173,7 @@ pub fn run(args: Args) -> Result<()> {
     println!("returns: {}", returns.join(" "));
     println!("lengths: {}", lengths.join(" "));
     println!(
-        "{steps} control steps in {secs:.2} s: {:.0} control steps/s ({b} envs, {} rayon threads, level resets included)",
+        "{steps} control steps in {secs:.2} s: {:.0} control steps/s ({what}; {b} envs, {} rayon threads, level resets included)",
         steps as f64 / secs,
         rayon::current_num_threads()
     );

@@ -1,39 +1,48 @@
 //! The classical agent end to end, and the evaluation harness on a few episodes.
 
-use mujoban_agent::eval::{EvalConfig, evaluate, run_episode};
-use mujoban_agent::{Agent, classical_agent};
-use mujoban_sim::{EnvConfig, LevelSource, env::Env};
+use mujoban_agent::classical_agent;
+use mujoban_agent::eval::{EvalConfig, evaluate, run_episodes};
+use mujoban_levels::Difficulty;
+use mujoban_sim::{EnvConfig, LevelSource, TimeLimit, VecEnv};
 
 #[test]
 fn classical_agent_solves_a_small_level_end_to_end() {
     let level = "##########\n##########\n##   #####\n## $ .####\n##@ $ .###\n##   #####\n##########\n##########\n##########\n##########";
-    let mut env = Env::new(EnvConfig {
-        level: LevelSource::Inline {
-            text: level.to_string(),
+    let env = VecEnv::new(
+        EnvConfig {
+            level: LevelSource::Inline {
+                text: level.to_string(),
+            },
+            time_limit: TimeLimit::EVAL,
+            ..EnvConfig::default()
         },
-        time_limit: 4800,
-        ..EnvConfig::default()
-    })
+        1,
+    )
     .unwrap();
     let mut agent = classical_agent();
-    let record = run_episode(&mut env, &mut agent, 7, 3).unwrap();
+    let records = run_episodes(env, &mut agent, &[7], None, &|| {}, None).unwrap();
+    let record = &records[0];
     println!("{record:?}");
     assert!(record.solved, "not solved: {record:?}");
     assert_eq!(record.reward, 12.0, "+1 for the first box, +11 for the last");
     assert_eq!(record.failure, None);
-    let stats = agent.stats();
-    assert_eq!(stats.timed_out, 0);
+    let [issued, completed, timed_out] = record.instructions;
+    assert_eq!(timed_out, 0);
+    assert_eq!(
+        completed,
+        issued - 1,
+        "every instruction completed but the last, which the solve cut"
+    );
 }
 
 #[test]
 fn evaluation_harness_writes_a_well_formed_table() {
     let config = EvalConfig {
-        difficulties: vec![1, 2],
+        difficulties: vec![Difficulty::Easy, Difficulty::Two],
         episodes: 2,
         ..EvalConfig::default()
     };
-    let make = || Box::new(classical_agent()) as Box<dyn Agent>;
-    let report = evaluate(&make, &config, &|| {}).unwrap();
+    let report = evaluate(&mut classical_agent(), &config, &|| {}).unwrap();
     assert_eq!(report.episodes.len(), 4);
     assert_eq!(report.difficulties.len(), 2);
     let seeds: std::collections::HashSet<u64> = report.episodes.iter().map(|e| e.seed).collect();
@@ -47,7 +56,7 @@ fn evaluation_harness_writes_a_well_formed_table() {
             .iter()
             .any(|l| l.starts_with("| agent | reward (hardest) | easy (1) | level 2 |"))
     );
-    assert!(lines.iter().any(|l| l.starts_with("| classical |")));
+    assert!(lines.iter().any(|l| l.starts_with("| true/oracle/scripted |")));
     let rows = lines
         .iter()
         .filter(|l| l.starts_with("| 1 |") || l.starts_with("| 2 |"))
@@ -80,11 +89,28 @@ fn evaluation_on_a_level_file_is_reported_as_a_level_set() {
         episodes: 3,
         ..EvalConfig::default()
     };
-    let make = || Box::new(classical_agent()) as Box<dyn Agent>;
-    let report = evaluate(&make, &config, &|| {}).unwrap();
+    let report = evaluate(&mut classical_agent(), &config, &|| {}).unwrap();
     assert_eq!(report.difficulties.len(), 1);
-    assert_eq!(report.difficulties[0].difficulty, 0);
+    assert_eq!(report.difficulties[0].difficulty, None);
     assert_eq!(report.episodes.len(), 3);
     assert_eq!(report.difficulties[0].success_rate, 1.0, "{:?}", report.episodes);
     assert!(report.markdown().contains("| level set |"));
+}
+
+/// The batched harness gives every episode the same outcome whatever the number of slots:
+/// a batch of 1 equals a batch of 4 (episodes are determined by their seeds alone).
+#[test]
+fn evaluation_does_not_depend_on_the_batch_size() {
+    let run = |batch| {
+        let config = EvalConfig {
+            difficulties: vec![Difficulty::Easy, Difficulty::Three],
+            episodes: 5,
+            batch,
+            ..EvalConfig::default()
+        };
+        evaluate(&mut classical_agent(), &config, &|| {}).unwrap().episodes
+    };
+    let (one, four) = (run(1), run(4));
+    assert_eq!(one.len(), 10);
+    assert_eq!(one, four, "batch 1 vs batch 4");
 }

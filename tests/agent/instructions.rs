@@ -2,37 +2,74 @@
 //! instruction limit under the scripted controller: moves in all four directions from several
 //! headings, a stay, a move into a wall (infeasible: stay), and a push in each direction.
 
-use mujoban_agent::ScriptedController;
-use mujoban_sim::instruction::{ControllerReward, INSTRUCTION_TIME_LIMIT, Instruction, execute};
-use mujoban_sim::{EnvConfig, LevelSource, env::Env};
+use mujoban_agent::{Controller, ScriptedController};
+use mujoban_sim::instruction::{
+    Goal, INSTRUCTION_TIME_LIMIT, Instruction, InstructionConfig, InstructionEnd, InstructionEnv,
+};
+use mujoban_sim::{EnvConfig, LevelSource, VecEnv};
 
 /// A 10x10 room: the player in the middle, one box and its target out of the way.
 const OPEN: &str = "##########\n#       .#\n#        #\n#        #\n#   @    #\n#        #\n#        #\n#        #\n#$       #\n##########";
 
-fn env(level: &str, yaw: f32) -> Env {
-    Env::new(EnvConfig {
-        level: LevelSource::Inline {
-            text: level.to_string(),
+fn env(level: &str, yaw: f32) -> InstructionEnv<VecEnv> {
+    let vec = VecEnv::new(
+        EnvConfig {
+            level: LevelSource::Inline {
+                text: level.to_string(),
+            },
+            spawn_yaw: Some(yaw),
+            ..EnvConfig::default()
         },
-        spawn_yaw: Some(yaw),
-        ..EnvConfig::default()
-    })
-    .unwrap()
+        1,
+    )
+    .unwrap();
+    let mut env = InstructionEnv::new(
+        vec,
+        InstructionConfig {
+            record_transitions: true,
+            ..InstructionConfig::default()
+        },
+    );
+    env.reset_with_seeds(&[1]).unwrap();
+    env
+}
+
+/// What executing one instruction did.
+struct Executed {
+    goal: Goal,
+    completed: bool,
+    steps: u32,
+    box0: [f32; 3],
+}
+
+/// Issues `instruction` in slot 0 and runs the scripted controller until the layer ends it.
+fn execute(env: &mut InstructionEnv<VecEnv>, instruction: Instruction) -> Executed {
+    let mut c = ScriptedController::default();
+    let (batch, instructions) = env.parts();
+    instructions.issue(0, instruction, &batch.slot(0));
+    let goal = *instructions.goal(0).unwrap();
+    c.begin(&goal, &batch.slot(0));
+    let mut action = [0.0f32; 2];
+    loop {
+        c.act(&goal, &env.batch().slot(0), &mut action);
+        let (_, out) = env.step(&action).unwrap();
+        if out.ended[0] == 1 {
+            break;
+        }
+    }
+    let t = env.instructions_mut().drain_transitions().next().expect("a transition per instruction");
+    assert_eq!(t.instruction, instruction);
+    Executed {
+        goal,
+        completed: t.end == InstructionEnd::Completed,
+        steps: t.steps,
+        box0: env.batch().slot(0).box_poses[0],
+    }
 }
 
 fn run(level: &str, yaw: f32, instruction: Instruction) -> (bool, u32) {
     let mut env = env(level, yaw);
-    let ts = env.reset(1).unwrap();
-    let mut c = ScriptedController::default();
-    let r = execute(
-        &mut env,
-        &ts,
-        &mut c,
-        instruction,
-        INSTRUCTION_TIME_LIMIT,
-        &ControllerReward::default(),
-    )
-    .unwrap();
+    let r = execute(&mut env, instruction);
     (r.completed, r.steps)
 }
 
@@ -107,26 +144,32 @@ fn pushes_recentre_boxes_that_start_off_centre() {
         .collect::<Vec<_>>()
         .join("\n");
     for (dx, dy) in [(0.0, 0.03), (0.0, -0.03), (0.04, 0.02), (-0.04, -0.02)] {
-        let mut env = env(&level, 0.3);
-        env.reset(1).unwrap();
-        let world = env.world_mut().unwrap();
+        let mut vec = VecEnv::new(
+            EnvConfig {
+                level: LevelSource::Inline { text: level.clone() },
+                spawn_yaw: Some(0.3),
+                ..EnvConfig::default()
+            },
+            1,
+        )
+        .unwrap();
+        vec.reset_with_seeds(&[1]).unwrap();
+        let world = vec.envs_mut()[0].world_mut().unwrap();
         let handle = world.box_bodies()[0];
         let body = &mut world.physics.bodies[handle];
         let p = body.translation();
         body.set_translation(mujoban_sim::glam::Vec3::new(p.x + dx, p.y + dy, p.z), true);
         // Let the world settle one step with no action, then issue the push.
-        let ts = env.step(&[0.0, 0.0]).unwrap();
-        let mut c = ScriptedController::default();
-        let r = execute(
-            &mut env,
-            &ts,
-            &mut c,
-            Instruction::East,
-            INSTRUCTION_TIME_LIMIT,
-            &ControllerReward::default(),
-        )
-        .unwrap();
-        let b = r.last.observation.box_poses[0];
+        vec.step(&[0.0, 0.0]).unwrap();
+        let mut env = InstructionEnv::new(
+            vec,
+            InstructionConfig {
+                record_transitions: true,
+                ..InstructionConfig::default()
+            },
+        );
+        let r = execute(&mut env, Instruction::East);
+        let b = r.box0;
         let push = r.goal.push.expect("a push");
         println!(
             "box offset ({dx}, {dy}): completed {} in {} steps, box at ({:.3}, {:.3}), destination ({}, {})",

@@ -3,3 +3,4 @@
 
 mod classical;
 mod instructions;
+mod rules;

@@ -2,4 +2,5 @@
 
 mod boxoban;
 mod generator;
+mod properties;
 mod solver;

@@ -12,7 +12,7 @@ fn scenes(n: u64) -> Vec<Scene> {
     (0..n)
         .map(|seed| {
             env.reset(seed).unwrap();
-            env.scene()
+            env.scene().expect("scene after reset")
         })
         .collect()
 }

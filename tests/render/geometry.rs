@@ -117,7 +117,7 @@ fn top_down_cell_colours_agree_with_the_abstract_state() {
     let mut env = Env::new(EnvConfig::default()).unwrap();
     for seed in 0..4 {
         let step = env.reset(seed).unwrap();
-        let scene = env.scene();
+        let scene = env.scene().unwrap();
         let image: Image = r.render_image(View::top_down(&scene)).unwrap();
         let abs = &step.observation.abstract_state;
         let [w, h] = scene.grid_size;

@@ -17,7 +17,7 @@ pub fn scenario(level: &str, pegs: bool, yaw: f32) -> EnvConfig {
         level: LevelSource::Inline { text: level.into() },
         pegs,
         spawn_yaw: Some(yaw),
-        time_limit: 100_000,
+        time_limit: mujoban_sim::TimeLimit::from_steps(100_000).unwrap(),
         ..EnvConfig::default()
     }
 }

@@ -9,7 +9,7 @@ use mujoban_sim::{
 #[test]
 fn reset_is_first_and_the_time_limit_truncates_with_discount_one() {
     let mut config = scenario(OPEN, true, 0.0);
-    config.time_limit = 5;
+    config.time_limit = mujoban_sim::TimeLimit::from_steps(5).unwrap();
     let mut env = Env::new(config).unwrap();
     let first = env.reset(1).unwrap();
     assert_eq!(
@@ -73,11 +73,12 @@ fn invalid_actions_and_configs_are_typed_errors() {
         ..EnvConfig::default()
     };
     assert!(matches!(Env::new(bad), Err(Error::InvalidConfig { .. })));
-    let bad = EnvConfig {
-        level: LevelSource::Generated { difficulty: 0 },
-        ..EnvConfig::default()
-    };
-    assert!(matches!(Env::new(bad), Err(Error::InvalidConfig { .. })));
+    // Before the first reset every accessor is an error or `None`, never a panic.
+    let fresh = Env::new(EnvConfig::default()).unwrap();
+    assert!(matches!(fresh.scene(), Err(Error::NotReset)));
+    let mut obs = mujoban_sim::Observation::empty(0);
+    assert!(matches!(fresh.observe(&mut obs), Err(Error::NotReset)));
+    assert!(fresh.level().is_none() && fresh.world().is_none());
     let bad = EnvConfig {
         level: LevelSource::Inline {
             text: "#####\n#@$ #\n#####\n".into(),
@@ -168,7 +169,7 @@ fn proprio_reads_gravity_at_rest_and_velocity_in_the_head_frame() {
 fn scene_colours_follow_the_pads_and_cameras_follow_world_section_8() {
     let mut env = Env::new(scenario(PUSH, true, 0.0)).unwrap();
     env.reset(0).unwrap();
-    let scene = env.scene();
+    let scene = env.scene().unwrap();
     let count = |m: Material| scene.dynamic_shapes.iter().filter(|s| s.material == m).count();
     assert_eq!((count(Material::Box), count(Material::Pad)), (1, 1));
     assert_eq!(
@@ -197,7 +198,7 @@ fn scene_colours_follow_the_pads_and_cameras_follow_world_section_8() {
             break;
         }
     }
-    env.fill_scene(&mut scene2);
+    env.fill_scene(&mut scene2).unwrap();
     assert_eq!(scene2.static_version, version);
     let count = |m: Material| scene2.dynamic_shapes.iter().filter(|s| s.material == m).count();
     assert_eq!((count(Material::BoxOnPad), count(Material::PadActive)), (1, 1));

@@ -1,12 +1,14 @@
 //! Determinism: the same seed and actions give bit-identical trajectories, whatever the rayon
 //! thread count, and a `VecEnv` of 1 equals slot 0 of a `VecEnv` of N.
 
-use mujoban_sim::{Env, EnvConfig, LevelSource, RandomPolicy, TimeStep, VecBuffers, VecEnv};
+use mujoban_sim::{Env, EnvConfig, LevelSource, RandomPolicy, TimeStep, Batch, VecEnv};
 
 fn config() -> EnvConfig {
     EnvConfig {
-        level: LevelSource::Generated { difficulty: 5 },
-        time_limit: 60,
+        level: LevelSource::Generated {
+            difficulty: mujoban_levels::Difficulty::Hard,
+        },
+        time_limit: mujoban_sim::TimeLimit::from_steps(60).unwrap(),
         ..EnvConfig::default()
     }
 }
@@ -47,7 +49,7 @@ fn same_seed_gives_bit_identical_trajectories_across_resets() {
     assert_ne!(bits(&a), bits(&c), "different seeds should differ");
 }
 
-fn run_vec(n: usize, threads: usize, steps: usize) -> Vec<VecBuffers> {
+fn run_vec(n: usize, threads: usize, steps: usize) -> Vec<Batch> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

@@ -27,10 +27,10 @@ fn one_million_random_steps_without_panic_nan_or_growth() {
     let mut round = 0u64;
     while steps < total {
         // A new batch per round: each difficulty in turn, new levels every episode.
-        let difficulty = (round % 5) as u8 + 1;
+        let difficulty = mujoban_levels::Difficulty::ALL[(round % 5) as usize];
         let config = EnvConfig {
             level: LevelSource::Generated { difficulty },
-            time_limit: 200,
+            time_limit: mujoban_sim::TimeLimit::from_steps(200).unwrap(),
             ..EnvConfig::default()
         };
         let mut env = VecEnv::new(config, b).unwrap();

@@ -31,7 +31,7 @@ fn buffers_have_struct_of_arrays_shapes() {
 #[test]
 fn slots_auto_reset_on_the_step_after_last() {
     let mut config = scenario(PUSH, true, 0.0);
-    config.time_limit = 4;
+    config.time_limit = mujoban_sim::TimeLimit::from_steps(4).unwrap();
     let mut env = VecEnv::new(config, 2).unwrap();
     env.reset(7).unwrap();
     let mut types = Vec::new();

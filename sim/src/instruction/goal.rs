@@ -2,9 +2,10 @@
 
 use super::D_TOL;
 use crate::config::ARENA_SIZE;
-use crate::observation::{ABSTRACT_CHANNELS, CH_BOX, CH_PLAYER, CH_WALL, Observation};
+use crate::observation::ObsView;
 use crate::world::cell_centre;
 use glam::Vec2;
+use mujoban_levels::Channel;
 
 use serde::{Deserialize, Serialize};
 
@@ -43,14 +44,11 @@ pub struct Goal {
 impl Goal {
     /// The goal of `instruction` issued at the state of `obs` (its abstract state and box
     /// poses; the grid is [`ARENA_SIZE`] square).
-    pub fn new(instruction: Instruction, obs: &Observation) -> Goal {
+    pub fn new(instruction: Instruction, obs: &ObsView) -> Goal {
         let n = ARENA_SIZE;
-        let at =
-            |r: usize, c: usize, ch: usize| obs.abstract_state[(r * n + c) * ABSTRACT_CHANNELS + ch] == 1;
-        let from_cell = (0..n * n)
-            .map(|i| (i / n, i % n))
-            .find(|&(r, c)| at(r, c, CH_PLAYER))
-            .unwrap_or((n / 2, n / 2));
+        let view = obs.abstract_view();
+        let at = |r: usize, c: usize, ch: Channel| view.has(r, c, ch);
+        let from_cell = view.player().unwrap_or((n / 2, n / 2));
         let centre = |(r, c): (usize, usize)| cell_centre(r, c, n, n);
         let stay = Goal {
             instruction,
@@ -69,12 +67,12 @@ impl Goal {
             (nr >= 0 && nc >= 0 && (nr as usize) < n && (nc as usize) < n)
                 .then_some((nr as usize, nc as usize))
         };
-        let Some(next) = step(from_cell).filter(|&(r, c)| !at(r, c, CH_WALL)) else {
+        let Some(next) = step(from_cell).filter(|&(r, c)| !at(r, c, Channel::Wall)) else {
             return stay;
         };
         let mut push = None;
-        if at(next.0, next.1, CH_BOX) {
-            let Some(beyond) = step(next).filter(|&(r, c)| !at(r, c, CH_WALL) && !at(r, c, CH_BOX)) else {
+        if at(next.0, next.1, Channel::Box) {
+            let Some(beyond) = step(next).filter(|&(r, c)| !at(r, c, Channel::Wall) && !at(r, c, Channel::Box)) else {
                 return stay;
             };
             let from = centre(next);
@@ -107,7 +105,7 @@ impl Goal {
 
     /// Whether the goal holds: the walker within [`D_TOL`] of `target` and, for a push, the
     /// box within [`D_TOL`] of its destination.
-    pub fn is_complete(&self, obs: &Observation) -> bool {
+    pub fn is_complete(&self, obs: &ObsView) -> bool {
         let walker = Vec2::new(obs.pose[0], obs.pose[1]);
         if walker.distance(self.target) > D_TOL {
             return false;
@@ -172,7 +170,8 @@ impl ControllerReward {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::observation::CH_TARGET;
+    use crate::observation::Observation;
+    use mujoban_levels::encoding::CHANNELS;
 
     /// An observation of a 10x10 room (walls on the border) with the player at `player`, boxes
     /// at `boxes` (placed at their cell centres) and extra walls.
@@ -180,20 +179,20 @@ mod tests {
         let n = ARENA_SIZE;
         let mut o = Observation::empty(boxes.len());
         let mut set =
-            |(r, c): (usize, usize), ch: usize| o.abstract_state[(r * n + c) * ABSTRACT_CHANNELS + ch] = 1;
+            |(r, c): (usize, usize), ch: Channel| o.abstract_state[(r * n + c) * CHANNELS + ch.index()] = 1;
         for i in 0..n {
             for cell in [(0, i), (n - 1, i), (i, 0), (i, n - 1)] {
-                set(cell, CH_WALL);
+                set(cell, Channel::Wall);
             }
         }
         for &w in walls {
-            set(w, CH_WALL);
+            set(w, Channel::Wall);
         }
         for &b in boxes {
-            set(b, CH_BOX);
-            set((1, 1), CH_TARGET);
+            set(b, Channel::Box);
+            set((1, 1), Channel::Target);
         }
-        set(player, CH_PLAYER);
+        set(player, Channel::Player);
         let p = cell_centre(player.0, player.1, n, n);
         o.pose = [p.x, p.y, 0.0];
         for (i, &(r, c)) in boxes.iter().enumerate() {
@@ -211,64 +210,64 @@ mod tests {
     #[test]
     fn a_move_completes_inside_the_tolerance_only() {
         let mut o = obs((5, 5), &[], &[]);
-        let g = Goal::new(Instruction::East, &o);
+        let g = Goal::new(Instruction::East, &o.view());
         assert!(g.feasible && g.push.is_none());
         assert_eq!(g.cell, (5, 6));
-        assert!(!g.is_complete(&o), "still on the start cell");
+        assert!(!g.is_complete(&o.view()), "still on the start cell");
         place_walker(&mut o, g.target + Vec2::new(0.0, 0.09));
-        assert!(g.is_complete(&o), "0.09 m from the centre is inside d_tol = 0.1");
+        assert!(g.is_complete(&o.view()), "0.09 m from the centre is inside d_tol = 0.1");
         place_walker(&mut o, g.target + Vec2::new(-0.11, 0.0));
-        assert!(!g.is_complete(&o), "0.11 m from the centre is outside");
+        assert!(!g.is_complete(&o.view()), "0.11 m from the centre is outside");
         assert_eq!(g.heading(), Vec2::X);
     }
 
     #[test]
     fn a_move_into_a_wall_is_infeasible_and_completed_by_staying() {
         let mut o = obs((5, 5), &[], &[(4, 5)]);
-        let g = Goal::new(Instruction::North, &o);
+        let g = Goal::new(Instruction::North, &o.view());
         assert!(!g.feasible);
         assert_eq!(g.cell, (5, 5));
-        assert!(g.is_complete(&o));
+        assert!(g.is_complete(&o.view()));
         place_walker(&mut o, g.target + Vec2::new(0.0, 0.3));
-        assert!(!g.is_complete(&o), "leaving the cell is not staying");
+        assert!(!g.is_complete(&o.view()), "leaving the cell is not staying");
         assert_eq!(g.heading(), Vec2::ZERO);
     }
 
     #[test]
     fn a_push_needs_the_box_on_the_next_cell_centre_too() {
         let mut o = obs((5, 5), &[(5, 4)], &[]);
-        let g = Goal::new(Instruction::West, &o);
+        let g = Goal::new(Instruction::West, &o.view());
         let push = g.push.expect("a box is in the way");
         assert_eq!((g.cell, push.to_cell, push.box_index), ((5, 4), (5, 3), 0));
         place_walker(&mut o, g.target);
-        assert!(!g.is_complete(&o), "the box has not moved");
+        assert!(!g.is_complete(&o.view()), "the box has not moved");
         o.box_poses[0][0] = push.to.x + 0.05;
         o.box_poses[0][1] = push.to.y - 0.05;
-        assert!(g.is_complete(&o), "box 0.07 m from its destination");
+        assert!(g.is_complete(&o.view()), "box 0.07 m from its destination");
         o.box_poses[0][0] = push.to.x + 0.12;
-        assert!(!g.is_complete(&o));
+        assert!(!g.is_complete(&o.view()));
     }
 
     #[test]
     fn pushing_a_box_against_a_wall_or_a_box_is_infeasible() {
         let o = obs((5, 5), &[(5, 6)], &[(5, 7)]);
-        assert!(!Goal::new(Instruction::East, &o).feasible);
+        assert!(!Goal::new(Instruction::East, &o.view()).feasible);
         let o = obs((5, 5), &[(6, 5), (7, 5)], &[]);
-        assert!(!Goal::new(Instruction::South, &o).feasible);
+        assert!(!Goal::new(Instruction::South, &o.view()).feasible);
     }
 
     #[test]
     fn stay_holds_the_current_cell() {
         let o = obs((3, 3), &[], &[]);
-        let g = Goal::new(Instruction::Stay, &o);
-        assert!(g.feasible && g.is_complete(&o));
+        let g = Goal::new(Instruction::Stay, &o.view());
+        assert!(g.feasible && g.is_complete(&o.view()));
         assert_eq!(g.cell, (3, 3));
     }
 
     #[test]
     fn controller_reward_terms() {
         let o = obs((5, 5), &[], &[]);
-        let g = Goal::new(Instruction::East, &o);
+        let g = Goal::new(Instruction::East, &o.view());
         let r = ControllerReward::default();
         assert_eq!(r.reward(&g, Vec2::new(1.0, 0.0), true, false), 4.0);
         assert_eq!(r.reward(&g, Vec2::ZERO, false, true), -5.0);

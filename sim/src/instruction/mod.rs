@@ -1,6 +1,8 @@
-//! The instruction layer of the modular agent (AGENT.md section 2): the five instructions, the
-//! privileged completion test, the controller's reward, and the abstract-time wrapper that
-//! runs one instruction through any [`Controller`] (what the planner trains on).
+//! The instruction layer of the modular agent (AGENT.md section 2): the five instructions
+//! (the abstract actions of `levels`), the privileged completion test ([`Goal`]), the
+//! controller's reward, the per-slot state machine that ends instructions ([`Instructions`])
+//! and the environment layer that runs it after every step of any batched environment
+//! ([`InstructionEnv`]).
 //!
 //! An instruction is fixed into a [`Goal`] when it is issued, from the abstract state at that
 //! moment: the walker must reach the centre of the neighbouring cell (within [`D_TOL`]); if
@@ -8,11 +10,16 @@
 //! if the move is impossible under the Sokoban rules (a wall, or a box against a wall or
 //! another box) the instruction is infeasible and is completed by staying on the current cell.
 
-mod execute;
 mod goal;
+mod layer;
+mod tracker;
 
-pub use execute::{Controller, InstructionResult, execute};
 pub use goal::{ControllerReward, Goal, Instruction, Push};
+pub use layer::InstructionEnv;
+pub use tracker::{
+    AbstractTransition, CompletionSource, InstructionBatch, InstructionConfig, InstructionEnd,
+    InstructionStats, Instructions,
+};
 
 /// Completion tolerance: distance to a cell centre, metres (AGENT.md: d_tol = 0.1 m).
 pub const D_TOL: f32 = 0.1;

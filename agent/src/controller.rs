@@ -1,0 +1,13 @@
+//! Controllers: an instruction's goal and the observation in, walker torques out.
+
+use mujoban_sim::ObsView;
+use mujoban_sim::instruction::Goal;
+
+/// Anything that turns an instruction into walker actions for one slot: scripted or learned.
+pub trait Controller: Send {
+    /// Called once when an instruction is issued.
+    fn begin(&mut self, goal: &Goal, obs: &ObsView);
+    /// Writes the action for the next control step into `action` (length: the env's action
+    /// dimension).
+    fn act(&mut self, goal: &Goal, obs: &ObsView, action: &mut [f32]);
+}

@@ -1,0 +1,164 @@
+//! The agent registry: agents named the way the paper's table composes them, from a
+//! perception, a planner and a controller module (`true/oracle/scripted` is the classical
+//! agent). The command line parses names into an [`AgentSpec`] and calls [`build_agent`].
+
+use crate::agent::Agent;
+use crate::classical::classical_agent;
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::str::FromStr;
+
+/// Where the abstract state the planner reads comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PerceptionKind {
+    /// The true abstract state (privileged).
+    #[default]
+    True,
+    /// The learned perception module (pixels and pose in).
+    Learned,
+}
+
+/// What chooses the instructions.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PlannerKind {
+    /// The push-optimal solver of `levels`.
+    #[default]
+    Oracle,
+    /// The learned DRC planner.
+    Learned,
+}
+
+/// What turns instructions into torques.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ControllerKind {
+    /// The scripted controller (privileged state).
+    #[default]
+    Scripted,
+    /// The learned controller and completion predictor (pixels in).
+    Learned,
+}
+
+/// One agent of the paper's table: perception, planner and controller.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct AgentSpec {
+    /// Default true.
+    pub perception: PerceptionKind,
+    /// Default oracle.
+    pub planner: PlannerKind,
+    /// Default scripted.
+    pub controller: ControllerKind,
+}
+
+impl AgentSpec {
+    /// The classical agent: true perception, oracle planner, scripted controller.
+    pub const CLASSICAL: AgentSpec = AgentSpec {
+        perception: PerceptionKind::True,
+        planner: PlannerKind::Oracle,
+        controller: ControllerKind::Scripted,
+    };
+}
+
+impl fmt::Display for AgentSpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let p = match self.perception {
+            PerceptionKind::True => "true",
+            PerceptionKind::Learned => "learned",
+        };
+        let q = match self.planner {
+            PlannerKind::Oracle => "oracle",
+            PlannerKind::Learned => "learned",
+        };
+        let c = match self.controller {
+            ControllerKind::Scripted => "scripted",
+            ControllerKind::Learned => "learned",
+        };
+        write!(f, "{p}/{q}/{c}")
+    }
+}
+
+fn parse_kind<T: Copy>(s: &str, what: &'static str, options: &[(&str, T)]) -> Result<T> {
+    let s = s.trim().to_ascii_lowercase();
+    options
+        .iter()
+        .find(|(name, _)| *name == s)
+        .map(|(_, k)| *k)
+        .ok_or_else(|| Error::UnknownModule {
+            what,
+            name: s,
+            options: options.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", "),
+        })
+}
+
+impl FromStr for PerceptionKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        parse_kind(s, "perception", &[("true", PerceptionKind::True), ("learned", PerceptionKind::Learned)])
+    }
+}
+
+impl FromStr for PlannerKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        parse_kind(s, "planner", &[("oracle", PlannerKind::Oracle), ("learned", PlannerKind::Learned)])
+    }
+}
+
+impl FromStr for ControllerKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        parse_kind(s, "controller", &[("scripted", ControllerKind::Scripted), ("learned", ControllerKind::Learned)])
+    }
+}
+
+/// Builds the agent `spec` names. A learned module that has no trained weights yet is
+/// [`Error::NotTrained`], naming the command that trains it.
+pub fn build_agent(spec: AgentSpec) -> Result<Box<dyn Agent>> {
+    if spec.controller == ControllerKind::Learned {
+        return Err(Error::NotTrained {
+            module: "controller",
+            command: "mujoban train controller --preset cpu",
+        });
+    }
+    if spec.planner == PlannerKind::Learned {
+        return Err(Error::NotTrained {
+            module: "planner",
+            command: "mujoban train planner --preset cpu",
+        });
+    }
+    if spec.perception == PerceptionKind::Learned {
+        return Err(Error::NotTrained {
+            module: "perception",
+            command: "mujoban train perception --preset cpu",
+        });
+    }
+    Ok(Box::new(classical_agent()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip_and_bad_names_list_the_options() {
+        assert_eq!(AgentSpec::default(), AgentSpec::CLASSICAL);
+        assert_eq!(AgentSpec::CLASSICAL.to_string(), "true/oracle/scripted");
+        assert_eq!("Learned".parse::<PlannerKind>().unwrap(), PlannerKind::Learned);
+        let e = "magic".parse::<ControllerKind>().unwrap_err().to_string();
+        assert!(e.contains("magic") && e.contains("scripted, learned"), "{e}");
+    }
+
+    #[test]
+    fn untrained_modules_name_their_training_command() {
+        let spec = AgentSpec {
+            controller: ControllerKind::Learned,
+            ..AgentSpec::CLASSICAL
+        };
+        let e = build_agent(spec).err().expect("no weights yet").to_string();
+        assert!(e.contains("mujoban train controller"), "{e}");
+        assert_eq!(build_agent(AgentSpec::CLASSICAL).unwrap().name(), "true/oracle/scripted");
+    }
+}

@@ -1,0 +1,79 @@
+//! The full acting loop (`cargo bench --bench acting`): a batched environment of 16 slots
+//! under the instruction layer, stepped with the actions of a batched agent, env steps per
+//! second end to end. `stand_in_pixels`: physics + scenes + egocentric 64x64 rendering +
+//! read-back + a stand-in batched policy that reads every pixel (the learned networks take
+//! its place when they exist, so their share becomes visible); `classical_physics`: the
+//! classical agent (solver + scripted controller) on physics only.
+
+use std::time::Duration;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use mujoban_agent::{Agent, classical_agent};
+use mujoban_render::{PixelConfig, PixelVecEnv};
+use mujoban_sim::instruction::{InstructionConfig, InstructionEnv};
+use mujoban_sim::{Batch, BatchEnv, EnvConfig, VecEnv};
+
+const SLOTS: usize = 16;
+
+/// A stand-in for a pixel policy: per slot, the mean of each colour channel of the
+/// egocentric image drives roll and steer (cheap, but it touches every byte like a network's
+/// input conversion would).
+fn stand_in_policy(batch: &Batch, actions: &mut [f32]) {
+    let bytes = batch.egocentric_bytes();
+    for (i, a) in actions.chunks_mut(2).enumerate() {
+        let img = &batch.egocentric[i * bytes..(i + 1) * bytes];
+        let mut sum = [0u32; 3];
+        for px in img.chunks_exact(3) {
+            sum[0] += px[0] as u32;
+            sum[1] += px[1] as u32;
+            sum[2] += px[2] as u32;
+        }
+        let n = (bytes / 3).max(1) as f32 * 255.0;
+        a[0] = -(sum[0] as f32 / n);
+        a[1] = sum[1] as f32 / n - sum[2] as f32 / n;
+    }
+}
+
+fn stand_in_pixels(c: &mut Criterion) {
+    let vec = VecEnv::new(EnvConfig::default(), SLOTS).expect("vec env");
+    let pixels = PixelVecEnv::new(vec, &PixelConfig::default()).unwrap_or_else(|e| panic!("{e}"));
+    let mut env = InstructionEnv::new(pixels, InstructionConfig::default());
+    env.reset(0).expect("reset");
+    let mut actions = vec![0.0f32; SLOTS * 2];
+    let mut g = c.benchmark_group("acting");
+    g.sample_size(10);
+    g.warm_up_time(Duration::from_secs(1));
+    g.measurement_time(Duration::from_secs(4));
+    g.throughput(Throughput::Elements(SLOTS as u64));
+    g.bench_function("stand_in_pixels_16", |b| {
+        b.iter(|| {
+            stand_in_policy(env.batch(), &mut actions);
+            env.step(&actions).expect("step").0.rewards[0]
+        })
+    });
+    g.finish();
+}
+
+fn classical_physics(c: &mut Criterion) {
+    let vec = VecEnv::new(EnvConfig::default(), SLOTS).expect("vec env");
+    let mut env = InstructionEnv::new(vec, InstructionConfig::default());
+    env.reset(0).expect("reset");
+    let mut agent = classical_agent();
+    let mut actions = vec![0.0f32; SLOTS * env.env().action_dim()];
+    let mut g = c.benchmark_group("acting");
+    g.sample_size(10);
+    g.warm_up_time(Duration::from_secs(1));
+    g.measurement_time(Duration::from_secs(4));
+    g.throughput(Throughput::Elements(SLOTS as u64));
+    g.bench_function("classical_physics_16", |b| {
+        b.iter(|| {
+            let (batch, instructions) = env.parts();
+            agent.act(batch, instructions, &mut actions).expect("act");
+            env.step(&actions).expect("step").0.rewards[0]
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, stand_in_pixels, classical_physics);
+criterion_main!(benches);

@@ -1,0 +1,66 @@
+//! Arguments shared by several subcommands, parsed into library values in one place.
+
+use anyhow::{Context, Result};
+use mujoban_agent::{Agent, AgentSpec, ControllerKind, PerceptionKind, PlannerKind, build_agent};
+use mujoban_levels::BOXOBAN_DIR_VAR;
+use mujoban_sim::{EnvConfig, TimeLimit};
+use std::path::PathBuf;
+
+/// Which agent to run, named the way the paper's table composes them.
+#[derive(clap::Args, Clone, Debug)]
+pub struct AgentArgs {
+    /// Shorthand for a whole agent: `classical` = `--perception true --planner oracle
+    /// --controller scripted`. Overrides the three module flags.
+    #[arg(long)]
+    agent: Option<String>,
+    /// Where the planner's abstract state comes from: `true` or `learned`.
+    #[arg(long, default_value = "true")]
+    perception: PerceptionKind,
+    /// What chooses instructions: `oracle` (the solver) or `learned`.
+    #[arg(long, default_value = "oracle")]
+    planner: PlannerKind,
+    /// What executes instructions: `scripted` or `learned`.
+    #[arg(long, default_value = "scripted")]
+    controller: ControllerKind,
+}
+
+impl AgentArgs {
+    /// The agent these arguments name.
+    pub fn spec(&self) -> Result<AgentSpec> {
+        match self.agent.as_deref() {
+            None => Ok(AgentSpec {
+                perception: self.perception,
+                planner: self.planner,
+                controller: self.controller,
+            }),
+            Some("classical") => Ok(AgentSpec::CLASSICAL),
+            Some(other) => anyhow::bail!(
+                "unknown agent {other:?}; available shorthands: classical (or name the modules with --perception, --planner, --controller)"
+            ),
+        }
+    }
+
+    /// Builds the agent.
+    pub fn build(&self) -> Result<Box<dyn Agent>> {
+        let spec = self.spec()?;
+        build_agent(spec).with_context(|| format!("building agent {spec}"))
+    }
+}
+
+/// The episode limit of `seconds` at `env`'s control step.
+pub fn parse_time_limit(seconds: f64, env: &EnvConfig) -> Result<TimeLimit> {
+    TimeLimit::from_seconds(seconds, env.control_dt).context("--time-limit (seconds)")
+}
+
+/// The Boxoban directory of a `--boxoban [DIR]` flag: the given directory, or with no value
+/// the one named by `MUJOBAN_BOXOBAN_DIR` (an error naming the variable when it is unset).
+pub fn boxoban_dir(flag: Option<Option<PathBuf>>) -> Result<Option<PathBuf>> {
+    match flag {
+        None => Ok(None),
+        Some(Some(dir)) => Ok(Some(dir)),
+        Some(None) => match std::env::var_os(BOXOBAN_DIR_VAR) {
+            Some(dir) => Ok(Some(PathBuf::from(dir))),
+            None => Err(mujoban_levels::Error::NoBoxobanDir.into()),
+        },
+    }
+}
