@@ -7,6 +7,11 @@
 //! [`Grid`]; [`SokobanEnv`] wraps that as a fast abstract environment with the reward of the
 //! physical world; [`solve`] finds a push-optimal solution.
 //!
+//! Definitions every other crate shares live here, once: the abstract action space
+//! ([`Action`], index order N, E, S, W, stay: the planner's instructions and every network
+//! head) and the abstract-state encoding ([`encoding`]: the 10x10x4 array, its channel order
+//! [`Channel`], one encoder and one decoder).
+//!
 //! This crate knows nothing of physics, pixels or tensors.
 
 pub mod bits;

@@ -63,7 +63,8 @@ impl TimeLimit {
 
     /// Seconds at a control step of `control_dt` seconds.
     pub fn seconds(self, control_dt: f32) -> f64 {
-        self.steps as f64 * control_dt as f64
+        // In f32, the precision of `control_dt`, so 4800 x 0.05 prints as 240.
+        (self.steps as f32 * control_dt) as f64
     }
 }
 

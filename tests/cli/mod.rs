@@ -96,3 +96,67 @@ fn the_demo_runs_on_defaults_and_writes_its_gif() {
     assert_eq!(w, 320);
     assert!(frames > 10);
 }
+
+/// Runs `mujoban` expecting failure; returns stderr.
+fn mujoban_fails(args: &[&str], dir: &Path) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_mujoban"))
+        .args(args)
+        .current_dir(dir)
+        .env_remove("MUJOBAN_BOXOBAN_DIR")
+        .output()
+        .expect("runs");
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!out.status.success(), "mujoban {args:?} should fail");
+    assert!(!stderr.contains("panicked"), "mujoban {args:?} panicked:\n{stderr}");
+    stderr
+}
+
+#[test]
+fn bad_input_is_an_error_message_not_a_panic() {
+    let dir = temp_dir("bad-input");
+    std::fs::write(dir.join("one.txt"), "#####\n#@$.#\n#####\n").unwrap();
+    for limit in ["nan", "-1", "0", "inf"] {
+        let flag = format!("--time-limit={limit}");
+        let e = mujoban_fails(&["levels", "solve", "one.txt", &flag], &dir);
+        assert!(e.contains("--time-limit"), "{limit}: {e}");
+    }
+    let e = mujoban_fails(&["eval", "--episodes", "1", "--time-limit", "nan"], &dir);
+    assert!(e.contains("time_limit") || e.contains("--time-limit"), "{e}");
+    let e = mujoban_fails(&["eval", "--episodes", "1", "--difficulty", "7"], &dir);
+    assert!(e.contains("difficulty"), "{e}");
+    let e = mujoban_fails(&["eval", "--episodes", "1", "--boxoban"], &dir);
+    assert!(e.contains("MUJOBAN_BOXOBAN_DIR"), "{e}");
+    let e = mujoban_fails(&["eval", "--episodes", "1", "--planner", "magic"], &dir);
+    assert!(e.contains("oracle, learned"), "{e}");
+    let e = mujoban_fails(&["eval", "--episodes", "1", "--controller", "learned"], &dir);
+    assert!(e.contains("mujoban train controller"), "{e}");
+}
+
+#[test]
+fn eval_composes_agents_from_modules_and_reports_level_sets_by_name() {
+    let dir = temp_dir("eval-set");
+    let level = "##########\n#@$  .   #\n##########\n##########\n##########\n##########\n##########\n##########\n##########\n##########";
+    std::fs::write(dir.join("set.txt"), level).unwrap();
+    let out = mujoban(
+        &[
+            "eval",
+            "--perception",
+            "true",
+            "--planner",
+            "oracle",
+            "--controller",
+            "scripted",
+            "--levels",
+            "set.txt",
+            "--episodes",
+            "2",
+            "--out",
+            "ev",
+        ],
+        &dir,
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("| true/oracle/scripted |"), "{text}");
+    assert!(text.contains("| level set | 2 | 100.0% |"), "{text}");
+    assert!(!text.contains("| 0 |"), "a level set is not difficulty 0:\n{text}");
+}

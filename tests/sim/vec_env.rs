@@ -67,3 +67,33 @@ fn solving_slots_report_the_bonus_and_discount_zero() {
     }
     assert!(solved_at.is_some());
 }
+
+/// A batch slot reads the same observation as a single env of the same seed, and
+/// `set_next_seed` chooses the seed of a slot's next auto-reset.
+#[test]
+fn slots_match_single_envs_and_next_seeds_are_honoured() {
+    use mujoban_sim::{BatchEnv, Env, Observation};
+    let mut config = scenario(PUSH, true, 0.0);
+    config.spawn_yaw = None;
+    config.time_limit = mujoban_sim::TimeLimit::from_steps(3).unwrap();
+    let mut vec = VecEnv::new(config.clone(), 2).unwrap();
+    vec.reset_with_seeds(&[11, 12]).unwrap();
+    BatchEnv::set_next_seed(&mut vec, 1, 99);
+    let mut single = Env::new(config).unwrap();
+    single.reset(12).unwrap();
+    let mut obs = Observation::empty(0);
+    for _ in 0..3 {
+        vec.step(&[0.3, 0.1, 0.3, 0.1]).unwrap();
+        single.step(&[0.3, 0.1]).unwrap();
+        single.observe(&mut obs).unwrap();
+        let view = vec.batch().slot(1);
+        assert_eq!(view.pose, &obs.pose);
+        assert_eq!(view.abstract_state, &obs.abstract_state[..]);
+        assert_eq!(view.box_poses, &obs.box_poses[..]);
+    }
+    assert!(vec.batch().is_last(1));
+    vec.step(&[0.0; 4]).unwrap();
+    assert!(vec.batch().is_first(1));
+    assert_eq!(vec.envs()[1].episode_seed(), Some(99), "the seed given for the next episode");
+    assert_ne!(vec.envs()[0].episode_seed(), Some(99));
+}
