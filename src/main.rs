@@ -24,6 +24,8 @@ enum Command {
     Eval(cli::eval::Args),
     /// Record one episode of an agent as a GIF (first-person and top-down views).
     Episode(cli::episode::Args),
+    /// Replay reference traces of the original and report the fidelity of each.
+    Fidelity(cli::fidelity::Args),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -34,6 +36,7 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Render(args)) => cli::render::run(args),
         Some(Command::Eval(args)) => cli::eval::run(args),
         Some(Command::Episode(args)) => cli::episode::run(args),
+        Some(Command::Fidelity(args)) => cli::fidelity::run(args),
         None => cli::demo::run(),
     }
 }

@@ -26,7 +26,7 @@ fn main() {
                 substep: sub,
                 solver_iterations: it,
                 pgs_iterations: pgs,
-                sleeping: true,
+                ..PhysicsConfig::default()
             },
             ..EnvConfig::default()
         };

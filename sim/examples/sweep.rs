@@ -56,7 +56,7 @@ fn main() {
             substep: sub,
             solver_iterations: it,
             pgs_iterations: pgs,
-            sleeping: true,
+            ..PhysicsConfig::default()
         };
         let t0 = std::time::Instant::now();
         let (f, _) = roll(OPEN, false, 0.0, 30, p, |_| [-1.0, 0.0]);

@@ -11,12 +11,20 @@ pub const CONTROL_DT: f32 = 0.05;
 pub const TRAIN_TIME_LIMIT: u32 = 900;
 /// Evaluation time limit: 240 s of 0.05 s steps (WORLD.md section 6).
 pub const EVAL_TIME_LIMIT: u32 = 4800;
-/// Default physics substep, seconds (1/60 s, 3 substeps per control step): the largest that
-/// passes the fidelity tests with [`DEFAULT_SOLVER_ITERATIONS`] and
-/// [`DEFAULT_PGS_ITERATIONS`] (see `sim/README.md` for the trade-off table).
+/// Default physics substep, seconds (1/60 s, 3 substeps per control step): a finer one does
+/// not change the fidelity verdicts enough to pay for itself (trade-off table in
+/// `sim/README.md`).
 pub const DEFAULT_SUBSTEP: f32 = 1.0 / 60.0;
 /// Default rapier solver iterations per substep.
-pub const DEFAULT_SOLVER_ITERATIONS: usize = 4;
+///
+/// Tuned with friction solved in every iteration: 2 x [`DEFAULT_PGS_ITERATIONS`] sweeps meet as
+/// many fidelity targets as 4 x 12 did, at half the cost (table in `sim/README.md`).
+pub const DEFAULT_SOLVER_ITERATIONS: usize = 2;
+/// Default rapier relaxation (unbiased) sweeps per solver iteration.
+///
+/// Tuned: the second sweep removes the position-correction velocity left after an impact
+/// with a peg or a box; one sweep leaves the walker bouncing where the original stops.
+pub const DEFAULT_STABILIZATION_ITERATIONS: usize = 2;
 /// Default rapier internal PGS iterations per solver iteration.
 ///
 /// Tuned: the ball (0.016 kg m^2) hangs on a 21 kg head through a joint while its contact
@@ -70,15 +78,19 @@ impl Default for LevelSource {
 
 /// Physics parameters of the world (rapier3d).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct PhysicsConfig {
     /// Physics substep, seconds (default [`DEFAULT_SUBSTEP`]); the control step must be an
     /// integer multiple of it.
     pub substep: f32,
-    /// Rapier solver iterations per substep (default [`DEFAULT_SOLVER_ITERATIONS`] = 4).
+    /// Rapier solver iterations per substep (default [`DEFAULT_SOLVER_ITERATIONS`] = 2).
     pub solver_iterations: usize,
     /// Rapier internal PGS iterations per solver iteration (default
     /// [`DEFAULT_PGS_ITERATIONS`] = 12).
     pub pgs_iterations: usize,
+    /// Rapier relaxation sweeps per solver iteration (default
+    /// [`DEFAULT_STABILIZATION_ITERATIONS`] = 2).
+    pub stabilization_iterations: usize,
     /// Whether bodies at rest may sleep (default true; a large speed-up, no effect on results
     /// other than skipping bodies that do not move).
     pub sleeping: bool,
@@ -90,6 +102,7 @@ impl Default for PhysicsConfig {
             substep: DEFAULT_SUBSTEP,
             solver_iterations: DEFAULT_SOLVER_ITERATIONS,
             pgs_iterations: DEFAULT_PGS_ITERATIONS,
+            stabilization_iterations: DEFAULT_STABILIZATION_ITERATIONS,
             sleeping: true,
         }
     }
@@ -174,6 +187,13 @@ impl EnvConfig {
                 "physics.pgs_iterations",
                 p.pgs_iterations,
                 "must be in 1..=64",
+            ));
+        }
+        if p.stabilization_iterations == 0 || p.stabilization_iterations > 16 {
+            return Err(invalid(
+                "physics.stabilization_iterations",
+                p.stabilization_iterations,
+                "must be in 1..=16",
             ));
         }
         if self.time_limit == 0 {

@@ -76,6 +76,14 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// A reference trace that cannot be read or replayed.
+    #[error("trace {name}: {reason}")]
+    Trace {
+        /// The trace (or the file, when it does not parse).
+        name: String,
+        /// What is wrong.
+        reason: String,
+    },
 }
 
 /// Shorthand for results of this crate.

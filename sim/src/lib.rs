@@ -13,6 +13,7 @@
 pub mod config;
 pub mod env;
 pub mod error;
+pub mod fidelity;
 pub mod instruction;
 pub mod level_source;
 pub mod observation;
@@ -20,21 +21,24 @@ pub mod pads;
 pub mod policy;
 pub mod scene;
 pub mod scene_builder;
+pub mod trace;
 pub mod vec_env;
 pub mod walker;
 pub mod world;
 
 pub use config::{
-    CONTROL_DT, DEFAULT_PGS_ITERATIONS, DEFAULT_SOLVER_ITERATIONS, DEFAULT_SUBSTEP, EVAL_TIME_LIMIT,
-    EnvConfig, LevelSource, PhysicsConfig, TRAIN_TIME_LIMIT, WalkerKind,
+    CONTROL_DT, DEFAULT_PGS_ITERATIONS, DEFAULT_SOLVER_ITERATIONS, DEFAULT_STABILIZATION_ITERATIONS,
+    DEFAULT_SUBSTEP, EVAL_TIME_LIMIT, EnvConfig, LevelSource, PhysicsConfig, TRAIN_TIME_LIMIT, WalkerKind,
 };
 pub use env::{Env, StepInfo, StepType, TimeStep, next_episode_seed};
 pub use error::{Error, Result};
+pub use fidelity::{Check, Summary, Tolerances, TraceReport};
 pub use glam;
 pub use observation::{ABSTRACT_LEN, Observation, PROPRIO_LEN};
 pub use policy::RandomPolicy;
 pub use scene::{Appearance, Camera, Geometry, Material, Scene, Shape};
 pub use scene_builder::top_down_camera;
+pub use trace::{Replay, Trace, TraceFile};
 pub use vec_env::{MAX_BOXES, VecBuffers, VecEnv, slot_seed};
 pub use walker::{RollingBall, Walker, WalkerState};
 pub use world::{Health, World};

@@ -11,8 +11,8 @@
 //!   motor (target velocity 0, force-based), like MuJoCo's implicit joint damping.
 //! - steer: torque `-30 u` about z on the head (the original's hinge to the world), damping
 //!   4 N m s, and the ball's torsional contact friction ([`TORSIONAL_FRICTION`] times the
-//!   normal force), which rapier does not model for a single contact point and which is what
-//!   sets the measured yaw-rate plateau.
+//!   vertical part of its contact forces), which rapier does not model for a single contact
+//!   point and which is what sets the measured yaw-rate plateau and the stick below it.
 
 use crate::scene::{Camera, Geometry, Material, Shape};
 use glam::{Quat, Vec3};
@@ -171,6 +171,17 @@ impl RollingBall {
             .sum::<f32>()
             / dt
     }
+
+    /// Vertical part of the contact forces on the ball during the last substep, N: what
+    /// loads the torsional friction about z.
+    fn vertical_force(&self, world: &PhysicsWorld, dt: f32) -> f32 {
+        world
+            .narrow_phase
+            .contact_pairs_with(self.ball_collider)
+            .map(|p| p.total_impulse().z.abs())
+            .sum::<f32>()
+            / dt
+    }
 }
 
 impl Walker for RollingBall {
@@ -180,20 +191,23 @@ impl Walker for RollingBall {
 
     fn before_substep(&mut self, world: &mut PhysicsWorld, action: &[f32], dt: f32) {
         let (u_roll, u_steer) = (action[0], action[1]);
-        let normal = self.normal_force(world, dt);
         let head = &world.bodies[self.head];
         let rot = *head.rotation();
         let omega = head.angvel().z;
         let lateral = rot * Vec3::Y;
         // Yaw: actuator and damping, then Coulomb torsional friction that may stick.
         let drive = -STEER_GEAR * u_steer - STEER_DAMPING * omega;
-        let limit = TORSIONAL_FRICTION * normal;
+        // Torsional friction acts about each contact's normal, so only the vertical part of a
+        // contact resists yaw: a peg, wall or box pressing on the ball's side adds nothing.
+        let vertical = self.vertical_force(world, dt);
+        let limit = TORSIONAL_FRICTION * vertical;
         let omega_free = omega + drive * dt / YAW_INERTIA;
         let stick = YAW_INERTIA * omega_free.abs() / dt;
         let friction = -omega_free.signum() * stick.min(limit);
         let yaw_torque = drive + friction;
         let mut kick = 0.0;
         if self.jumping {
+            let normal = self.normal_force(world, dt);
             let u_kick = action[2].max(0.0);
             if u_kick > 0.0 && (normal > 0.0 || self.kick_time > 0.0) && self.kick_time < KICK_STROKE {
                 kick = KICK_FORCE * u_kick;

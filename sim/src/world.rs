@@ -4,7 +4,8 @@
 //! Friction (WORLD.md section 3) through rapier's combine rules, where the higher rule wins
 //! (`Max > Min > Average`): ground 0.5 `Min`, boxes 1.0 `Min`, walls and pegs 1.0 `Average`,
 //! the walker's ball 1.0 `Max`. Hence box-ground min(0.5, 1) = 0.5, walker-ground
-//! max(0.5, 1) = 1, and every other pair 1.0. Restitution is 0 everywhere.
+//! max(0.5, 1) = 1, and every other pair 1.0. Restitution is 0 everywhere. Contact recycling is
+//! off and friction is solved in every solver iteration (see `sim/README.md` for why).
 
 use crate::config::{EnvConfig, WalkerKind};
 use crate::walker::{RollingBall, Walker};
@@ -89,6 +90,18 @@ impl World {
         physics.integration_parameters.dt = config.physics.substep;
         physics.integration_parameters.num_solver_iterations = config.physics.solver_iterations;
         physics.integration_parameters.num_internal_pgs_iterations = config.physics.pgs_iterations;
+        // Contact recycling keeps a pair's contact points while it has moved less than
+        // 5 cm, about a peg's half-width: a box sliding past a peg would keep pressing on a
+        // stale point of the peg's 45-degree face and jam. Every pair is recomputed instead.
+        physics.integration_parameters.contact_recycling = false;
+        // Friction solved in every iteration, not only in the final relaxation sweep: a ball
+        // rolling into a peg or a wall must be held by friction at the impact (the original's
+        // walker pins and yaws there), and with one sweep the friction impulse stays far below
+        // the Coulomb bound while the normal impulse is already resolved.
+        physics.integration_parameters.friction_in_bias_pass = true;
+        physics
+            .integration_parameters
+            .num_internal_stabilization_iterations = config.physics.stabilization_iterations;
 
         let ground = ColliderBuilder::cuboid(w as f32 / 2.0 + 2.0, h as f32 / 2.0 + 2.0, 0.5)
             .translation(Vec3::new(0.0, 0.0, -0.5))
@@ -169,6 +182,17 @@ impl World {
         self.walker.before_substep(&mut self.physics, action, dt);
         self.physics.step();
         self.walker.after_substep(&self.physics, dt);
+    }
+
+    /// Moves the walker by `offset` in the floor plane, metres (a start off the cell centre, as
+    /// a trace's `place`); call before the first substep.
+    pub fn place_walker(&mut self, offset: Vec2) {
+        let d = Vec3::new(offset.x, offset.y, 0.0);
+        for &h in self.walker.bodies() {
+            let b = &mut self.physics.bodies[h];
+            let p = b.translation() + d;
+            b.set_translation(p, true);
+        }
     }
 
     /// The walker.
