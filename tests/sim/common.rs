@@ -6,10 +6,6 @@ use mujoban_sim::{Env, EnvConfig, LevelSource, StepType, TimeStep};
 pub const OPEN: &str = "##########\n#        #\n#        #\n#        #\n#@       #\n#        #\n#        #\n#        #\n#      $.#\n##########\n";
 /// The straight push: spawn (-3.5, 0.5), box (-1.5, 0.5), pad (1.5, 0.5).
 pub const PUSH: &str = "##########\n#        #\n#        #\n#        #\n#@ $  .  #\n#        #\n#        #\n#        #\n#        #\n##########\n";
-/// The off-axis push: spawn (-1.5, 0.5), box (-0.5, 0.5), pad (2.5, 0.5).
-pub const PUSH_ADJACENT: &str = "##########\n#        #\n#        #\n#        #\n#  @$  . #\n#        #\n#        #\n#        #\n#        #\n##########\n";
-/// The chain push: boxes (-2.5, 0.5) and (-1.5, 0.5), pads (1.5, 0.5) and (2.5, 0.5).
-pub const CHAIN: &str = "##########\n#        #\n#        #\n#        #\n#@$$  .. #\n#        #\n#        #\n#        #\n#        #\n##########\n";
 
 /// A config for a scripted scenario: one inline level, fixed heading, no time limit to speak of.
 pub fn scenario(level: &str, pegs: bool, yaw: f32) -> EnvConfig {
@@ -37,23 +33,4 @@ pub fn rollout(config: EnvConfig, steps: usize, action: impl Fn(usize) -> [f32; 
         }
     }
     out
-}
-
-/// Index of the time step at time `t` seconds.
-pub fn at(t: f32) -> usize {
-    (t / 0.05).round() as usize - 1
-}
-
-/// Asserts `measured` within `tol` (relative) of `expected`, printing both.
-pub fn assert_rel(what: &str, measured: f32, expected: f32, tol: f32) {
-    let err = (measured - expected).abs() / expected.abs();
-    println!(
-        "{what}: measured {measured:.3}, expected {expected:.3} (original), error {:.1}% (tolerance {:.0}%)",
-        err * 100.0,
-        tol * 100.0
-    );
-    assert!(
-        err <= tol,
-        "{what}: {measured} vs {expected}, error {err} > {tol}"
-    );
 }
