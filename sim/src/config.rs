@@ -17,9 +17,11 @@ pub const EVAL_TIME_LIMIT: u32 = 4800;
 pub const DEFAULT_SUBSTEP: f32 = 1.0 / 60.0;
 /// Default rapier solver iterations per substep.
 ///
-/// Tuned with friction solved in every iteration: 2 x [`DEFAULT_PGS_ITERATIONS`] sweeps meet as
-/// many fidelity targets as 4 x 12 did, at half the cost (table in `sim/README.md`).
-pub const DEFAULT_SOLVER_ITERATIONS: usize = 2;
+/// Tuned with friction solved in every iteration: 3 x [`DEFAULT_PGS_ITERATIONS`] meets as many
+/// fidelity targets as 4 x 12 at about the old cost of 4 x 12 with friction in the relaxation
+/// sweep only; 2 x 12 is cheaper but drags an off-centre pushed box further sideways than the
+/// scripted controller's tests allow (table in `sim/README.md`).
+pub const DEFAULT_SOLVER_ITERATIONS: usize = 3;
 /// Default rapier relaxation (unbiased) sweeps per solver iteration.
 ///
 /// Tuned: the second sweep removes the position-correction velocity left after an impact
@@ -83,7 +85,7 @@ pub struct PhysicsConfig {
     /// Physics substep, seconds (default [`DEFAULT_SUBSTEP`]); the control step must be an
     /// integer multiple of it.
     pub substep: f32,
-    /// Rapier solver iterations per substep (default [`DEFAULT_SOLVER_ITERATIONS`] = 2).
+    /// Rapier solver iterations per substep (default [`DEFAULT_SOLVER_ITERATIONS`] = 3).
     pub solver_iterations: usize,
     /// Rapier internal PGS iterations per solver iteration (default
     /// [`DEFAULT_PGS_ITERATIONS`] = 12).

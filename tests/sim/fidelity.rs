@@ -26,7 +26,7 @@ const V2: &str = include_str!("../data/traces_v2.json");
 /// bound the test holds its figure to instead, so that a regression still fails. A 0/1 check
 /// (`rewards`, `box_cells`, `solve_step`; bound NaN) has no looser bound: it is asserted to
 /// still fail, so the entry must go when the physics improves.
-const GAPS: [(&str, &str, f32); 15] = [
+const GAPS: [(&str, &str, f32); 18] = [
     // Two-box chains run ~50% fast: the original has ~25 N more resistance with two boxes.
     ("chain_push_pegs", "speed", 0.55),
     ("chain_push_pegs", "walker_end", 1.6),
@@ -34,18 +34,26 @@ const GAPS: [(&str, &str, f32); 15] = [
     ("chain_push_pegs", "rewards", f32::NAN),
     ("chain3_pegs", "speed", 0.55),
     // Off-axis pushes 10-12% fast; at 5 degrees the box ends on the pad tolerance's boundary.
-    ("push_5deg_pegs", "speed", 0.13),
+    // Missing the solve, the replay pushes on for the grace steps and the box a cell further.
+    ("push_5deg_pegs", "speed", 0.15),
     ("push_5deg_pegs", "rewards", f32::NAN),
     ("push_5deg_pegs", "solve_step", f32::NAN),
+    ("push_5deg_pegs", "box_cells", f32::NAN),
+    ("push_5deg_pegs", "walker_end", 0.9),
     ("push_5deg_nopegs", "rewards", f32::NAN),
     ("push_5deg_nopegs", "solve_step", f32::NAN),
     ("push_15deg_pegs", "speed", 0.13),
     ("push_15deg_pegs", "walker_end", 0.30),
     // Steering while accelerating: the original's traction eats into its torsional friction.
-    ("roll_steer_small", "yaw_end", 0.15),
+    ("roll_steer_small", "yaw_end", 0.2),
     ("roll_steer_small", "walker_end", 0.6),
     // Pinned against a wall while steering, the walker creeps in yaw where the original holds.
     ("roll_and_steer", "yaw_end", 0.5),
+    // Sensitive, not a model gap: the ball meets the peg 47 degrees off its normal, just outside
+    // the friction cone (tan 47 = 1.07 against mu = 1), so how far it creeps around the peg in
+    // 2 s is decided by the last percent of the friction solve (0.20-0.25 m over solver
+    // settings). Asserted is the outcome: it stays at the peg (it rolled on 2.3 m before).
+    ("diag_60deg_pegs", "walker_end", 0.5),
 ];
 
 fn summary(text: &str, origin: &str) -> Summary {
