@@ -27,6 +27,7 @@ pub mod batch_env;
 pub mod config;
 pub mod env;
 pub mod error;
+pub mod fidelity;
 pub mod instruction;
 pub mod level_source;
 pub mod observation;
@@ -35,16 +36,18 @@ pub mod policy;
 pub mod scene;
 pub mod scene_builder;
 pub mod time_limit;
+pub mod trace;
 pub mod vec_env;
 pub mod walker;
 pub mod world;
 
 pub use config::{
-    CONTROL_DT, DEFAULT_PGS_ITERATIONS, DEFAULT_SOLVER_ITERATIONS, DEFAULT_SUBSTEP, EnvConfig,
-    LevelSource, PhysicsConfig, WalkerKind,
+    CONTROL_DT, DEFAULT_PGS_ITERATIONS, DEFAULT_SOLVER_ITERATIONS, DEFAULT_STABILIZATION_ITERATIONS,
+    DEFAULT_SUBSTEP, EnvConfig, LevelSource, PhysicsConfig, WalkerKind,
 };
 pub use env::{Env, StepInfo, StepType, TimeStep, next_episode_seed};
 pub use error::{Error, Result};
+pub use fidelity::{Check, Summary, Tolerances, TraceReport};
 pub use glam;
 pub use batch::{Batch, MAX_BOXES};
 pub use batch_env::BatchEnv;
@@ -54,6 +57,7 @@ pub use policy::RandomPolicy;
 pub use scene::{Appearance, Camera, Geometry, Material, Scene, Shape};
 pub use scene_builder::top_down_camera;
 pub use time_limit::TimeLimit;
+pub use trace::{Replay, Trace, TraceFile};
 pub use vec_env::{VecEnv, slot_seed};
 pub use walker::{RollingBall, Walker, WalkerState};
 pub use world::{Health, World};

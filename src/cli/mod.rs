@@ -4,6 +4,7 @@ pub mod args;
 pub mod demo;
 pub mod episode;
 pub mod eval;
+pub mod fidelity;
 pub mod levels;
 pub mod render;
 pub mod rollout;
