@@ -4,8 +4,8 @@
 use std::path::PathBuf;
 
 use mujoban_levels::parse_level;
-use mujoban_render::{Renderer, RendererConfig, View, level_scene};
-use mujoban_sim::Appearance;
+use mujoban_render::{Renderer, RendererConfig, View};
+use mujoban_sim::{Appearance, EnvConfig, WalkerPose, level_scene};
 
 const LEVEL: &str = "\
 ##########
@@ -27,7 +27,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let floor = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(0);
     std::fs::create_dir_all(&out)?;
     let level = parse_level(LEVEL, "snapshot")?;
-    let scene = level_scene(&level, Appearance { wall, floor }, std::f32::consts::FRAC_PI_2);
+    let pose = WalkerPose::at_player(&level, std::f32::consts::FRAC_PI_2);
+    let scene = level_scene(&level, &EnvConfig::default(), Appearance { wall, floor }, pose)?;
     let mut ego = Renderer::new(RendererConfig::default())?;
     println!("adapter: {}", ego.adapter());
     let mut top = ego.sibling(RendererConfig::with_size(128, 128))?;

@@ -117,19 +117,6 @@ pub fn material_look(material: Material, appearance: Appearance) -> ([f32; 3], u
     }
 }
 
-/// An episode's appearance drawn from its seed (a SplitMix64 hash of the seed, so neighbouring
-/// seeds give unrelated looks); usable by any producer of scenes.
-pub fn appearance_from_seed(seed: u64) -> Appearance {
-    let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^= z >> 31;
-    Appearance {
-        wall: (z % WALL_LOOKS as u64) as u8,
-        floor: ((z >> 32) % FLOOR_LOOKS as u64) as u8,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -156,19 +143,6 @@ mod tests {
                 assert!(d > 0.25, "look {l:?} is {d} from {m:?}");
             }
         }
-    }
-
-    #[test]
-    fn seeds_cover_every_look() {
-        let mut walls = [false; WALL_LOOKS as usize];
-        let mut floors = [false; FLOOR_LOOKS as usize];
-        for seed in 0..200 {
-            let a = appearance_from_seed(seed);
-            walls[a.wall as usize] = true;
-            floors[a.floor as usize] = true;
-        }
-        assert!(walls.iter().all(|&w| w) && floors.iter().all(|&f| f));
-        assert_eq!(appearance_from_seed(7), appearance_from_seed(7));
     }
 
     #[test]

@@ -1,50 +1,9 @@
-//! Camera maths: the poses of WORLD.md section 8, view and projection matrices, depth ranges and
-//! frustum culling. Nothing here needs a GPU.
+//! Camera maths: view and projection matrices, depth ranges and frustum culling of any
+//! [`Camera`]. The camera poses themselves are part of the world and come with the scene
+//! (`mujoban_sim::camera`). Nothing here needs a GPU.
 
 use glam::{Mat4, Vec3, Vec4};
 use mujoban_sim::Camera;
-
-/// Height of the egocentric camera above the floor, metres (WORLD.md section 8).
-pub const EGO_HEIGHT: f32 = 0.85;
-/// Distance of the egocentric camera ahead of the head centre, metres.
-pub const EGO_AHEAD: f32 = 0.15;
-/// Downward pitch of the egocentric camera, degrees.
-pub const EGO_PITCH_DEG: f32 = 5.71;
-/// Vertical field of view of the egocentric camera, degrees.
-pub const EGO_FOVY_DEG: f32 = 80.0;
-/// Height of the top-down camera above the maze centre, metres.
-pub const TOP_HEIGHT: f32 = 100.0;
-/// Margin the top-down camera leaves around the maze, as a fraction of its size.
-pub const TOP_MARGIN: f32 = 0.1;
-
-/// The egocentric camera of a walker whose head centre is at `head` (only x and y are used)
-/// and whose heading is `yaw` radians anticlockwise from +x (east), seen from above.
-pub fn egocentric_camera(head: Vec3, yaw: f32) -> Camera {
-    let heading = Vec3::new(yaw.cos(), yaw.sin(), 0.0);
-    let pitch = EGO_PITCH_DEG.to_radians();
-    let forward = heading * pitch.cos() - Vec3::Z * pitch.sin();
-    let up = heading * pitch.sin() + Vec3::Z * pitch.cos();
-    let eye = Vec3::new(head.x, head.y, 0.0) + heading * EGO_AHEAD + Vec3::Z * EGO_HEIGHT;
-    Camera {
-        position: eye,
-        forward,
-        up,
-        fovy: EGO_FOVY_DEG.to_radians(),
-    }
-}
-
-/// The top-down camera of a `width` x `height`-cell maze centred on the origin: 100 m above
-/// the centre, looking down with north (+y) up in the image, its field of view framing the
-/// larger side with a 10% margin (6.296 degrees for 10x10, as in the original).
-pub fn top_down_camera(width: usize, height: usize) -> Camera {
-    let half = 0.5 * width.max(height).max(1) as f32 * (1.0 + TOP_MARGIN);
-    Camera {
-        position: Vec3::new(0.0, 0.0, TOP_HEIGHT),
-        forward: -Vec3::Z,
-        up: Vec3::Y,
-        fovy: 2.0 * (half / TOP_HEIGHT).atan(),
-    }
-}
 
 /// The world-to-camera matrix (right-handed, the camera looks down its -z).
 pub fn view_matrix(camera: &Camera) -> Mat4 {
@@ -127,32 +86,18 @@ impl Frustum {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mujoban_sim::{egocentric_camera, top_down_camera};
+
+    /// The ball centre of a walker resting on the floor at the origin.
+    const BALL: Vec3 = Vec3::new(0.0, 0.0, mujoban_sim::walker::BALL_RADIUS);
 
     fn view_proj(camera: &Camera) -> Mat4 {
         projection_matrix(camera, 1.0, 0.02, 50.0) * view_matrix(camera)
     }
 
     #[test]
-    fn egocentric_pose_matches_world_md() {
-        let head = Vec3::new(1.0, 2.0, 0.6);
-        let cam = egocentric_camera(head, std::f32::consts::FRAC_PI_2);
-        assert!(
-            (cam.position - Vec3::new(1.0, 2.15, 0.85)).length() < 1e-6,
-            "{cam:?}"
-        );
-        let pitch = (-cam.forward.z).asin().to_degrees();
-        assert!((pitch - 5.71).abs() < 1e-4, "pitch {pitch} vs 5.71 deg");
-        assert!(cam.forward.y > 0.99, "looks north: {:?}", cam.forward);
-        assert!(cam.forward.dot(cam.up).abs() < 1e-6);
-        assert!((cam.forward.length() - 1.0).abs() < 1e-6 && (cam.up.length() - 1.0).abs() < 1e-6);
-        assert!((cam.fovy.to_degrees() - 80.0).abs() < 1e-4);
-    }
-
-    #[test]
-    fn top_down_fov_is_the_original_for_10x10() {
+    fn top_down_projection_frames_the_maze() {
         let cam = top_down_camera(10, 10);
-        let fovy = cam.fovy.to_degrees();
-        assert!((fovy - 6.296).abs() < 1e-3, "fovy {fovy} vs 6.296 deg");
         // The maze corner (5, 5) lands 1/1.1 of the way from the centre to the image corner.
         let p = project_to_pixel(&view_proj(&cam), Vec3::new(5.0, 5.0, 0.0), 110, 110).unwrap();
         assert!((p[0] - 105.0).abs() < 0.01 && (p[1] - 5.0).abs() < 0.01, "{p:?}");
@@ -160,7 +105,7 @@ mod tests {
 
     #[test]
     fn point_straight_ahead_projects_to_the_centre() {
-        let cam = egocentric_camera(Vec3::ZERO, 0.3);
+        let cam = egocentric_camera(BALL, 0.3);
         let ahead = cam.position + cam.forward * 3.0;
         let p = project_to_pixel(&view_proj(&cam), ahead, 64, 64).unwrap();
         assert!((p[0] - 32.0).abs() < 1e-3 && (p[1] - 32.0).abs() < 1e-3, "{p:?}");
@@ -171,7 +116,7 @@ mod tests {
     #[test]
     fn image_axes_follow_the_camera() {
         // Looking east, north (+y) is to the left and up (+z) is up in the image.
-        let cam = egocentric_camera(Vec3::ZERO, 0.0);
+        let cam = egocentric_camera(BALL, 0.0);
         let vp = view_proj(&cam);
         let centre = project_to_pixel(&vp, cam.position + cam.forward * 3.0, 64, 64).unwrap();
         let left = project_to_pixel(&vp, cam.position + cam.forward * 3.0 + Vec3::Y, 64, 64);
@@ -190,14 +135,14 @@ mod tests {
         let (near, far) = depth_range(&cam, Vec3::new(-5.0, -5.0, 0.0), Vec3::new(5.0, 5.0, 1.0), 0.02);
         assert!(near > 98.0 && near < 99.0, "near {near}");
         assert!(far > 100.0 && far < 101.2, "far {far}");
-        let ego = egocentric_camera(Vec3::ZERO, 0.0);
+        let ego = egocentric_camera(BALL, 0.0);
         let (near, _) = depth_range(&ego, Vec3::new(-5.0, -5.0, 0.0), Vec3::new(5.0, 5.0, 1.0), 0.02);
         assert_eq!(near, 0.02);
     }
 
     #[test]
     fn frustum_culls_what_is_behind_and_beside() {
-        let cam = egocentric_camera(Vec3::ZERO, 0.0);
+        let cam = egocentric_camera(BALL, 0.0);
         let f = Frustum::from_view_proj(&view_proj(&cam));
         let unit = Vec3::splat(0.5);
         let ahead = Vec3::new(3.0, 0.0, 0.5);

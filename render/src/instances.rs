@@ -18,8 +18,6 @@ use crate::appearance::material_look;
 use crate::camera::{Frustum, depth_range, projection_matrix, view_matrix};
 use crate::mesh::FACE_BITS;
 
-/// Height at which pads are drawn above the floor, metres: enough to never z-fight with it.
-pub const PAD_LIFT: f32 = 0.005;
 /// Half-thickness given to quads, which are drawn as flattened cubes, metres.
 const QUAD_HALF_THICKNESS: f32 = 1e-4;
 /// Face mask of a quad: everything but its top (+z) face.
@@ -76,14 +74,11 @@ pub struct Prepared {
 /// Turns a scene shape into an instance with the colour of `appearance`.
 pub fn prepare(shape: &Shape, appearance: Appearance) -> Prepared {
     let (color, look) = material_look(shape.material, appearance);
-    let mut position = shape.position;
+    let position = shape.position;
     let (scale, kind, mask) = match shape.geometry {
         Geometry::Cuboid { half_extents } => (half_extents, MeshKind::Cube, 0),
         Geometry::Sphere { radius } => (Vec3::splat(radius), MeshKind::Sphere, 0),
         Geometry::Quad { half_size } => {
-            if shape.material != Material::Floor {
-                position.z += PAD_LIFT;
-            }
             let s = Vec3::new(half_size[0], half_size[1], QUAD_HALF_THICKNESS);
             (s, MeshKind::Cube, QUAD_MASK)
         }
@@ -332,4 +327,141 @@ pub fn instance_matrix(instance: &GpuInstance) -> Mat4 {
         [r[0][2], r[1][2], r[2][2], 0.0],
         [r[0][3], r[1][3], r[2][3], 1.0],
     ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Quat;
+    use mujoban_levels::parse_level;
+    use mujoban_sim::{EnvConfig, WalkerPose, level_scene};
+
+    const LEVEL: &str = "#####\n#@$.#\n#   #\n#####\n";
+
+    fn test_shading() -> Shading {
+        Shading {
+            ambient: 0.8,
+            diffuse: 0.6,
+            patterns: true,
+            near: 0.02,
+            aspect: 1.0,
+        }
+    }
+
+    /// The scene `sim` builds of `LEVEL`, the walker facing east.
+    fn level_scene_east() -> Scene {
+        let level = parse_level(LEVEL, "test").unwrap();
+        let pose = WalkerPose::at_player(&level, 0.0);
+        level_scene(&level, &EnvConfig::default(), Appearance::default(), pose).unwrap()
+    }
+
+    fn shape(geometry: Geometry, position: Vec3, material: Material) -> Shape {
+        Shape {
+            geometry,
+            position,
+            rotation: Quat::IDENTITY,
+            material,
+        }
+    }
+
+    fn cuboid(centre: Vec3, half: Vec3, material: Material) -> Shape {
+        shape(Geometry::Cuboid { half_extents: half }, centre, material)
+    }
+
+    #[test]
+    fn the_top_camera_draws_every_shape_of_a_level() {
+        let scene = level_scene_east();
+        let mut batcher = Batcher::default();
+        batcher.build(std::iter::once((&scene, scene.top_down)), test_shading());
+        let draw = &batcher.draws[0];
+        let shapes = scene.static_shapes.iter().chain(&scene.dynamic_shapes);
+        let spheres = shapes
+            .clone()
+            .filter(|s| matches!(s.geometry, Geometry::Sphere { .. }));
+        // Every peg of a 5x4 level touches an open cell, so none is buried; everything is in
+        // view of the top camera: floor, merged wall blocks, pegs, pad and box as cubes, the
+        // walker's ball and head as spheres.
+        assert_eq!(draw.cubes.len(), shapes.count() - spheres.clone().count());
+        assert_eq!(draw.spheres.len(), 2);
+        assert_eq!(spheres.count(), 2);
+        assert_eq!(batcher.instances.len(), draw.cubes.len() + 2);
+    }
+
+    #[test]
+    fn buried_shapes_and_covered_wall_faces_are_dropped() {
+        let half = Vec3::splat(0.5);
+        let peg = Vec3::new(0.0354, 0.0354, 0.125);
+        let floor = shape(
+            Geometry::Quad {
+                half_size: [2.0, 2.0],
+            },
+            Vec3::ZERO,
+            Material::Floor,
+        );
+        let scene = Scene {
+            static_shapes: vec![
+                floor,
+                // Two wall cubes side by side along x, sharing the face x = 0.
+                cuboid(Vec3::new(-0.5, 0.5, 0.5), half, Material::Wall),
+                cuboid(Vec3::new(0.5, 0.5, 0.5), half, Material::Wall),
+                // A peg inside the first wall, and one in the open.
+                cuboid(Vec3::new(-0.5, 0.5, 0.125), peg, Material::Peg),
+                cuboid(Vec3::new(-0.5, -1.0, 0.125), peg, Material::Peg),
+            ],
+            dynamic_shapes: Vec::new(),
+            static_version: 1,
+            appearance: Appearance::default(),
+            egocentric: mujoban_sim::top_down_camera(4, 4),
+            top_down: mujoban_sim::top_down_camera(4, 4),
+            grid_size: [4, 4],
+        };
+        let mut batcher = Batcher::default();
+        batcher.build(std::iter::once((&scene, scene.top_down)), test_shading());
+        // floor, two walls, the open peg
+        assert_eq!(batcher.draws[0].cubes.len(), 4);
+        let walls = &batcher.instances[1..3];
+        // Each wall hides its bottom (on the floor) and the face it shares with the other.
+        assert_eq!(
+            walls[0].flags & 0x3f,
+            FACE_BITS[5] | FACE_BITS[0],
+            "{:#x}",
+            walls[0].flags
+        );
+        assert_eq!(
+            walls[1].flags & 0x3f,
+            FACE_BITS[5] | FACE_BITS[1],
+            "{:#x}",
+            walls[1].flags
+        );
+        assert_eq!(instance_matrix(&batcher.instances[3]).w_axis.y, -1.0);
+    }
+
+    #[test]
+    fn ego_view_culls_what_is_behind() {
+        let scene = level_scene_east();
+        let mut batcher = Batcher::default();
+        batcher.build(
+            [(&scene, scene.egocentric), (&scene, scene.top_down)].into_iter(),
+            test_shading(),
+        );
+        let ego = batcher.draws[0].cubes.len();
+        let top = batcher.draws[1].cubes.len();
+        assert!(ego < top, "ego {ego} vs top {top}");
+        assert_eq!(batcher.cached_layouts(), 1);
+        // The walker's own spheres are below and behind the egocentric camera.
+        assert_eq!(batcher.draws[0].spheres.len(), 0);
+    }
+
+    #[test]
+    fn quads_are_drawn_where_the_scene_puts_them() {
+        let scene = level_scene_east();
+        let pad = scene
+            .dynamic_shapes
+            .iter()
+            .find(|s| s.material == Material::Pad)
+            .unwrap();
+        let p = prepare(pad, scene.appearance);
+        assert_eq!(instance_matrix(&p.instance).w_axis.truncate(), pad.position);
+        assert_eq!(p.instance.flags & 0x3f, QUAD_MASK);
+    }
 }

@@ -3,11 +3,14 @@
 //!
 //! How the types connect: a [`Renderer`] (made once from a [`RendererConfig`]) owns a [`Gpu`]
 //! device and renders a slice of [`View`]s (a scene and a camera each) in one submission into
-//! a `[B, H, W, 3]` byte array. [`camera`] has the camera poses and projection maths,
-//! [`appearance`] the 8 wall and 6 floor looks, [`level_scene()`] a physics-free scene of a
-//! level for tests and tools, and [`PixelEnv`] / [`PixelVecEnv`] add pixel observations to
-//! `sim`'s environments. Errors are one [`Error`] enum; no adapter is [`Error::NoAdapter`],
-//! whose message says how to install one.
+//! a `[B, H, W, 3]` byte array. [`camera`] has the projection and culling maths,
+//! [`appearance`] the colours and patterns of the 8 wall and 6 floor looks, and [`PixelEnv`] /
+//! [`PixelVecEnv`] add pixel observations to `sim`'s environments.
+//!
+//! This crate declares no world of its own: every shape, material, pose and camera comes with
+//! the scene, which `sim` builds (`Env::scene` for live episodes, `mujoban_sim::level_scene`
+//! for a level with the walker at a chosen pose). Errors are one [`Error`] enum; no adapter is
+//! [`Error::NoAdapter`], whose message says how to install one.
 
 pub mod appearance;
 pub mod atlas;
@@ -17,20 +20,17 @@ pub mod error;
 pub mod gpu;
 pub mod image;
 pub mod instances;
-pub mod level_scene;
 pub mod mesh;
 pub mod pipeline;
 pub mod pixel_env;
 pub mod renderer;
 
-pub use appearance::appearance_from_seed;
 pub use config::RendererConfig;
 pub use error::{Error, Result};
 /// The glam of the scene description's vectors.
 pub use glam;
 pub use gpu::{AdapterSummary, Gpu};
 pub use image::{Image, ImageDiff};
-pub use level_scene::level_scene;
 pub use pixel_env::{PixelConfig, PixelEnv, PixelVecEnv};
 pub use renderer::{Renderer, View};
 /// The wgpu this crate is built on (for [`Gpu::with_backends`] and adapter details).

@@ -1,28 +1,17 @@
-//! Producing the renderer's [`Scene`] from a [`World`] (WORLD.md sections 3, 4, 8, 9).
+//! Producing the renderer's [`Scene`] from a [`World`] (WORLD.md sections 3, 4, 8, 9): the one
+//! place where the world's shapes, materials and cameras are described (camera poses in
+//! [`crate::camera`]).
 
+use crate::camera::top_down_camera;
 use crate::pads::activates;
-use crate::scene::{Appearance, Camera, Geometry, Material, Scene, Shape};
+use crate::scene::{Appearance, Geometry, Material, Scene, Shape};
 use crate::world::{BOX_HALF_EXTENTS, PEG_HALF_EXTENTS, World};
 use glam::{Quat, Vec3};
 
-/// Height of the top-down camera above the maze centre, metres (original source).
-pub const TOP_DOWN_HEIGHT: f32 = 100.0;
-/// Margin of the top-down view around the maze, as a fraction of its half-size (original source).
-pub const TOP_DOWN_MARGIN: f32 = 0.1;
-/// Height of the drawn pad quads above the floor, metres (avoids z-fighting).
-pub const PAD_LIFT: f32 = 0.001;
-
-/// The top-down camera for a `width` x `height` maze: 100 m above the centre, looking down,
-/// image up = north (+y), framing the maze with a 10% margin (6.296 degrees for 10x10).
-pub fn top_down_camera(width: usize, height: usize) -> Camera {
-    let half = width.max(height) as f32 / 2.0 * (1.0 + TOP_DOWN_MARGIN);
-    Camera {
-        position: Vec3::new(0.0, 0.0, TOP_DOWN_HEIGHT),
-        forward: -Vec3::Z,
-        up: Vec3::Y,
-        fovy: 2.0 * (half / TOP_DOWN_HEIGHT).atan(),
-    }
-}
+/// Height of the drawn pad quads above the floor, metres: pads are flat and visual only (no
+/// collider); the lift keeps them from z-fighting with the floor at the renderer's depth
+/// precision, down to grazing angles of the egocentric camera.
+pub const PAD_LIFT: f32 = 0.005;
 
 impl World {
     /// Writes the static shapes: floor, wall blocks (merged, as in the physics), pegs.
@@ -116,16 +105,5 @@ impl World {
         };
         self.fill_scene(&mut scene, static_version, appearance, tolerance);
         scene
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn top_down_fov_matches_the_original_for_10x10() {
-        let deg = top_down_camera(10, 10).fovy.to_degrees();
-        assert!((deg - 6.296).abs() < 1e-3, "{deg}");
     }
 }

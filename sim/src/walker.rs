@@ -266,13 +266,6 @@ impl Walker for RollingBall {
 
     fn camera(&self, world: &PhysicsWorld) -> Camera {
         let s = self.state(world);
-        let face = Vec3::new(s.yaw.cos(), s.yaw.sin(), 0.0);
-        let (sp, cp) = CAMERA_PITCH.sin_cos();
-        Camera {
-            position: s.position + face * CAMERA_AHEAD + Vec3::new(0.0, 0.0, CAMERA_HEIGHT - BALL_RADIUS),
-            forward: face * cp - Vec3::Z * sp,
-            up: face * sp + Vec3::Z * cp,
-            fovy: CAMERA_FOVY,
-        }
+        crate::camera::egocentric_camera(s.position, s.yaw)
     }
 }

@@ -4,7 +4,7 @@
 use mujoban_render::{Image, PixelConfig, PixelEnv, PixelVecEnv, RendererConfig, View};
 use mujoban_sim::{Env, EnvConfig, Scene, VecEnv};
 
-use super::renderer;
+use super::{gpu, renderer};
 
 /// Egocentric scenes of the start states of `n` episodes.
 fn scenes(n: u64) -> Vec<Scene> {
@@ -34,13 +34,17 @@ fn assert_same(batch: &Image, single: &Image, what: &str) {
 }
 
 #[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
 fn a_batch_of_b_equals_b_single_renders() {
     // Capacity 4 < 12 views also exercises growing the atlas.
     let config = RendererConfig {
         batch_capacity: 4,
         ..RendererConfig::default()
     };
-    let Some(mut r) = renderer(config) else { return };
+    let mut r = renderer(config);
     let scenes = scenes(6);
     let views: Vec<View> = scenes
         .iter()
@@ -69,12 +73,14 @@ fn a_batch_of_b_equals_b_single_renders() {
 }
 
 #[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
 fn a_batch_larger_than_one_atlas_column_wraps_into_columns() {
     // 300 views of 64 px are 19,200 rows: more than lavapipe's 16,384-pixel textures hold, so
     // the atlas wraps into a second column there (GPUs with 32,768 keep one column).
-    let Some(mut r) = renderer(RendererConfig::default()) else {
-        return;
-    };
+    let mut r = renderer(RendererConfig::default());
     let scenes = scenes(3);
     let views: Vec<View> = (0..300).map(|i| View::egocentric(&scenes[i % 3])).collect();
     let batch = r.render(&views).unwrap().to_vec();
@@ -89,12 +95,13 @@ fn a_batch_larger_than_one_atlas_column_wraps_into_columns() {
 }
 
 #[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
 fn the_pixel_vec_env_renders_every_slot() {
     let vec = VecEnv::new(EnvConfig::default(), 3).unwrap();
-    if std::env::var_os("MUJOBAN_SKIP_GPU_TESTS").is_some_and(|v| v == "1") {
-        return;
-    }
-    let mut env = PixelVecEnv::new(vec, &PixelConfig::with_top_down(32)).unwrap();
+    let mut env = gpu(PixelVecEnv::new(vec, &PixelConfig::with_top_down(32)));
     env.reset(11).unwrap();
     let actions = [-1.0f32, 0.3].repeat(3);
     for _ in 0..5 {
@@ -103,9 +110,7 @@ fn the_pixel_vec_env_renders_every_slot() {
     let ego = env.egocentric().to_vec();
     let top = env.top_down().unwrap().to_vec();
     assert_eq!((ego.len(), top.len()), (3 * 64 * 64 * 3, 3 * 32 * 32 * 3));
-    let Some(mut r) = renderer(RendererConfig::default()) else {
-        return;
-    };
+    let mut r = renderer(RendererConfig::default());
     for (i, scene) in env.scenes().iter().enumerate() {
         let single = r.render_image(View::egocentric(scene)).unwrap();
         assert_same(&Image::from_batch(&ego, i, 64, 64), &single, &format!("slot {i}"));
@@ -117,12 +122,13 @@ fn the_pixel_vec_env_renders_every_slot() {
 }
 
 #[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
 fn the_pixel_env_renders_after_reset_and_step() {
-    if std::env::var_os("MUJOBAN_SKIP_GPU_TESTS").is_some_and(|v| v == "1") {
-        return;
-    }
     let env = Env::new(EnvConfig::default()).unwrap();
-    let mut env = PixelEnv::new(env, &PixelConfig::default()).unwrap();
+    let mut env = gpu(PixelEnv::new(env, &PixelConfig::default()));
     assert!(env.top_down().is_none());
     env.reset(5).unwrap();
     let first = env.egocentric().to_vec();

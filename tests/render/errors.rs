@@ -1,10 +1,10 @@
 //! Errors are values with the offending numbers and, for a missing adapter, the fix.
 
 use mujoban_render::wgpu::Backends;
-use mujoban_render::{Error, Gpu, Renderer, RendererConfig, View, level_scene};
+use mujoban_render::{Error, Gpu, Renderer, RendererConfig, View};
 use mujoban_sim::Appearance;
 
-use super::{GOLDEN_LEVEL, level, renderer};
+use super::{GOLDEN_LEVEL, level, renderer, scene_facing_north};
 
 #[test]
 fn no_adapter_is_an_error_that_says_how_to_get_one() {
@@ -20,7 +20,10 @@ fn no_adapter_is_an_error_that_says_how_to_get_one() {
             assert!(message.contains("mesa-vulkan-drivers"), "{message}");
         }
         Err(other) => panic!("expected NoAdapter, got {other}"),
-        Ok(gpu) => eprintln!("an adapter was found on {backends:?}: {}", gpu.adapter()),
+        Ok(gpu) => panic!(
+            "an adapter was found on {backends:?} ({}): this test needs backends that have none",
+            gpu.adapter()
+        ),
     }
 }
 
@@ -33,11 +36,13 @@ fn bad_configs_are_rejected_before_touching_the_gpu() {
 }
 
 #[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
 fn a_wrong_output_buffer_is_an_error() {
-    let Some(mut r) = renderer(RendererConfig::default()) else {
-        return;
-    };
-    let scene = level_scene(&level(GOLDEN_LEVEL), Appearance::default(), 0.0);
+    let mut r = renderer(RendererConfig::default());
+    let scene = scene_facing_north(&level(GOLDEN_LEVEL), Appearance::default());
     let mut out = vec![0u8; 10];
     let err = r.render_into(&[View::egocentric(&scene)], &mut out).unwrap_err();
     assert!(err.to_string().contains("12288"), "{err}");

@@ -3,10 +3,10 @@
 
 use mujoban_render::appearance::{FLOORS, WALLS};
 use mujoban_render::camera::{depth_range, project_to_pixel, projection_matrix, view_matrix};
-use mujoban_render::{Image, RendererConfig, View, level_scene};
+use mujoban_render::{Image, RendererConfig, View};
 use mujoban_sim::{Appearance, Env, EnvConfig, Material};
 
-use super::{level, renderer};
+use super::{level, renderer, scene_facing_north};
 
 const CORRIDOR: &str = "\
 #######
@@ -19,13 +19,15 @@ const CORRIDOR: &str = "\
 ";
 
 #[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
 fn a_box_straight_ahead_lands_in_the_image_centre() {
-    let Some(mut r) = renderer(RendererConfig::default()) else {
-        return;
-    };
+    let mut r = renderer(RendererConfig::default());
     let level = level(CORRIDOR);
     // Facing north, the box is two cells straight ahead.
-    let with_box = level_scene(&level, Appearance::default(), std::f32::consts::FRAC_PI_2);
+    let with_box = scene_facing_north(&level, Appearance::default());
     let mut without = with_box.clone();
     without.dynamic_shapes.retain(|s| s.material != Material::Box);
     let a = r.render_image(View::egocentric(&with_box)).unwrap();
@@ -109,11 +111,13 @@ fn classify(px: [u8; 3], appearance: Appearance) -> Cell {
 }
 
 #[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
 fn top_down_cell_colours_agree_with_the_abstract_state() {
     // 110 pixels frame the 10x10 maze with a 10% margin: 5 margin pixels, 10 per cell.
-    let Some(mut r) = renderer(RendererConfig::with_size(110, 110)) else {
-        return;
-    };
+    let mut r = renderer(RendererConfig::with_size(110, 110));
     let mut env = Env::new(EnvConfig::default()).unwrap();
     for seed in 0..4 {
         let step = env.reset(seed).unwrap();
@@ -153,20 +157,22 @@ fn top_down_cell_colours_agree_with_the_abstract_state() {
 }
 
 #[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
 fn every_wall_and_floor_look_renders_differently() {
-    let Some(mut r) = renderer(RendererConfig::default()) else {
-        return;
-    };
+    let mut r = renderer(RendererConfig::default());
     let level = level(super::GOLDEN_LEVEL);
     let mut seen: Vec<Image> = Vec::new();
     for wall in 0..8 {
         for floor in [0, 3] {
-            let scene = level_scene(&level, Appearance { wall, floor }, std::f32::consts::FRAC_PI_2);
+            let scene = scene_facing_north(&level, Appearance { wall, floor });
             seen.push(r.render_image(View::egocentric(&scene)).unwrap());
         }
     }
     for floor in [1, 2, 4, 5] {
-        let scene = level_scene(&level, Appearance { wall: 2, floor }, std::f32::consts::FRAC_PI_2);
+        let scene = scene_facing_north(&level, Appearance { wall: 2, floor });
         seen.push(r.render_image(View::egocentric(&scene)).unwrap());
     }
     for (i, a) in seen.iter().enumerate() {
