@@ -16,7 +16,10 @@
 //!   completion labels, the controller's reward, timeouts, abstract transitions for the
 //!   planner's replay).
 //! - Pixels: a world describes itself to the renderer as a plain [`Scene`] (shapes, poses,
-//!   materials, cameras; no rapier types), built in [`scene_builder`].
+//!   materials, cameras; no rapier types): `sim` is the one description of the world, its
+//!   shapes, colours and cameras ([`scene_builder`], camera poses in [`camera`]);
+//!   [`level_scene()`] gives the scene of any level with the walker at a chosen
+//!   [`WalkerPose`] through the same code, for golden images, tests and tools.
 //! - Shared definitions come from `levels`: the action order ([`instruction::Instruction`] is
 //!   `levels::Action`) and the abstract-state encoding (`levels::encoding`).
 //!
@@ -24,11 +27,13 @@
 
 pub mod batch;
 pub mod batch_env;
+pub mod camera;
 pub mod config;
 pub mod env;
 pub mod error;
 pub mod fidelity;
 pub mod instruction;
+pub mod level_scene;
 pub mod level_source;
 pub mod observation;
 pub mod pads;
@@ -41,6 +46,7 @@ pub mod vec_env;
 pub mod walker;
 pub mod world;
 
+pub use camera::{egocentric_camera, top_down_camera};
 pub use config::{
     CONTROL_DT, DEFAULT_PGS_ITERATIONS, DEFAULT_SOLVER_ITERATIONS, DEFAULT_STABILIZATION_ITERATIONS,
     DEFAULT_SUBSTEP, EnvConfig, LevelSource, PhysicsConfig, WalkerKind,
@@ -50,12 +56,12 @@ pub use error::{Error, Result};
 pub use fidelity::{Check, Summary, Tolerances, TraceReport};
 pub use glam;
 pub use batch::{Batch, MAX_BOXES};
+pub use level_scene::{WalkerPose, level_scene};
 pub use batch_env::BatchEnv;
 pub use mujoban_levels::encoding::ABSTRACT_LEN;
 pub use observation::{ObsView, Observation, PROPRIO_LEN};
 pub use policy::RandomPolicy;
 pub use scene::{Appearance, Camera, Geometry, Material, Scene, Shape};
-pub use scene_builder::top_down_camera;
 pub use time_limit::TimeLimit;
 pub use trace::{Replay, Trace, TraceFile};
 pub use vec_env::{VecEnv, slot_seed};

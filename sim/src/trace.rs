@@ -183,7 +183,7 @@ pub fn replay(trace: &Trace, physics: &PhysicsConfig) -> Result<Replay> {
     };
     let substeps = config.validate()?;
     let mut world = World::new(&level, &config, -trace.heading0);
-    world.place_walker(Vec2::from(trace.place));
+    world.offset_walker(Vec2::from(trace.place));
     let mut was = vec![false; world.pads().len()];
     pads::evaluate(
         world.box_positions(),

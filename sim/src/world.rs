@@ -186,7 +186,7 @@ impl World {
 
     /// Moves the walker by `offset` in the floor plane, metres (a start off the cell centre, as
     /// a trace's `place`); call before the first substep.
-    pub fn place_walker(&mut self, offset: Vec2) {
+    pub fn offset_walker(&mut self, offset: Vec2) {
         let d = Vec3::new(offset.x, offset.y, 0.0);
         for &h in self.walker.bodies() {
             let b = &mut self.physics.bodies[h];
