@@ -5,7 +5,9 @@
 //! device and renders a slice of [`View`]s (a scene and a camera each) in one submission into
 //! a `[B, H, W, 3]` byte array. [`camera`] has the projection and culling maths,
 //! [`appearance`] the colours and patterns of the 8 wall and 6 floor looks, and [`PixelEnv`] /
-//! [`PixelVecEnv`] add pixel observations to `sim`'s environments.
+//! [`PixelVecEnv`] add pixel observations to `sim`'s environments: [`PixelVecEnv`] is a
+//! `sim::BatchEnv` that writes the images into the image fields of `sim::Batch`, so the
+//! instruction layer, training and evaluation run on it as on a plain `VecEnv`.
 //!
 //! This crate declares no world of its own: every shape, material, pose and camera comes with
 //! the scene, which `sim` builds (`Env::scene` for live episodes, `mujoban_sim::level_scene`
