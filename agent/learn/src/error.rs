@@ -13,6 +13,26 @@ pub enum Error {
         /// What is wrong with it.
         reason: &'static str,
     },
+    /// A tensor or array given to a network has the wrong size.
+    #[error("{what}: expected {expected}, got {actual}")]
+    Shape {
+        /// Which input.
+        what: &'static str,
+        /// The size the network needs.
+        expected: String,
+        /// The size it got.
+        actual: String,
+    },
+    /// The requested burn backend is not compiled in or finds no device.
+    #[error("backend {backend} unavailable: {reason} (hint: {hint})")]
+    Backend {
+        /// The backend asked for.
+        backend: &'static str,
+        /// Why it cannot be used.
+        reason: String,
+        /// What to do instead.
+        hint: &'static str,
+    },
     /// Reading or writing a run folder failed.
     #[error("{path}: {source}")]
     Io {

@@ -1,0 +1,158 @@
+//! Learner steps (forward + backward + Adam) and acting calls of the networks on burn `flex`:
+//! the ResNet-LSTM controller torso with a Gaussian head at the paper's size and the CPU
+//! preset's, and DRC(3, 3) / DRC(1, 1) planners. Throughput is in samples (frames or states).
+//!
+//! `cargo bench -p mujoban-learn --bench nets`; `RAYON_NUM_THREADS` sets flex's threads.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams};
+use burn::tensor::{Device, Distribution, Tensor};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use mujoban_learn::nn::{
+    DiagGaussian, Drc, DrcConfig, GaussianHead, GaussianHeadConfig, ResNetConfig, ResNetLstm,
+    ResNetLstmConfig,
+};
+
+/// Sequences x steps of a ResNet-LSTM learner batch.
+const SEQ_BATCH: [usize; 2] = [16, 8];
+/// States per DRC learner batch.
+const DRC_BATCH: usize = 64;
+/// Vector inputs of the controller: instruction one-hot (5), proprioception (stand-in: 6),
+/// previous completion (1).
+const EXTRA: usize = 12;
+
+#[derive(Module, Debug)]
+struct Controller {
+    torso: ResNetLstm,
+    head: GaussianHead,
+}
+
+impl Controller {
+    fn new(encoder: ResNetConfig, device: &Device) -> Self {
+        let torso = ResNetLstmConfig {
+            encoder,
+            extra_inputs: EXTRA,
+            lstm_hidden: 256,
+        }
+        .init(device)
+        .unwrap();
+        let head = GaussianHeadConfig {
+            input: 256,
+            ..Default::default()
+        }
+        .init(device)
+        .unwrap();
+        Self { torso, head }
+    }
+
+    fn act(&self, images: Tensor<4>, extra: Tensor<2>) -> DiagGaussian {
+        let (x, _) = self.torso.step(images, Some(extra), None);
+        self.head.forward(x)
+    }
+}
+
+fn controllers(c: &mut Criterion) {
+    let mut group = c.benchmark_group("resnet_lstm");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(8));
+    for (name, encoder) in [("paper", ResNetConfig::default()), ("cpu", ResNetConfig::cpu())] {
+        let [h, w] = encoder.image_size;
+        let train = Device::flex().autodiff();
+        let [b, t] = SEQ_BATCH;
+        let images = Tensor::<5>::random([b, t, 3, h, w], Distribution::Uniform(0.0, 1.0), &train);
+        let extra = Tensor::<3>::random([b, t, EXTRA], Distribution::Normal(0.0, 1.0), &train);
+        let actions = Tensor::<2>::random([b * t, 2], Distribution::Uniform(-1.0, 1.0), &train);
+        let mut net = Some(Controller::new(encoder.clone(), &train));
+        let mut opt = AdamConfig::new().init();
+        group.throughput(Throughput::Elements((b * t) as u64));
+        group.bench_function(
+            BenchmarkId::new(format!("{name}/learner_step"), format!("{b}x{t}")),
+            |bench| {
+                bench.iter(|| {
+                    let model = net.take().unwrap();
+                    let (x, _) = model
+                        .torso
+                        .forward(images.clone(), Some(extra.clone()), None, None);
+                    let dist = model.head.forward(x.reshape([(b * t) as i32, -1]));
+                    let loss = dist.log_prob(actions.clone()).mean().neg();
+                    let grads = GradientsParams::from_grads(loss.backward(), &model);
+                    net = Some(opt.step(1e-4, model, grads));
+                })
+            },
+        );
+        let act_device = Device::flex();
+        let model = Controller::new(encoder, &act_device);
+        for batch in [1, 16] {
+            let images = Tensor::<4>::random([batch, 3, h, w], Distribution::Uniform(0.0, 1.0), &act_device);
+            let extra = Tensor::<2>::zeros([batch, EXTRA], &act_device);
+            group.throughput(Throughput::Elements(batch as u64));
+            group.bench_function(BenchmarkId::new(format!("{name}/act"), batch), |bench| {
+                bench.iter(|| {
+                    let mean: Vec<f32> = model
+                        .act(images.clone(), extra.clone())
+                        .mean
+                        .into_data()
+                        .try_into_vec_as::<f32>()
+                        .unwrap();
+                    black_box(mean)
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+fn planners(c: &mut Criterion) {
+    let mut group = c.benchmark_group("drc");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(6));
+    for (d, n) in [(3, 3), (1, 1)] {
+        let config = DrcConfig::new(d, n);
+        let [gh, gw] = config.grid;
+        let train = Device::flex().autodiff();
+        let states = Tensor::<4>::random([DRC_BATCH, 4, gh, gw], Distribution::Bernoulli(0.3), &train);
+        let mut net: Option<Drc> = Some(config.init(&train).unwrap());
+        let mut opt = AdamConfig::new().init();
+        group.throughput(Throughput::Elements(DRC_BATCH as u64));
+        group.bench_function(
+            BenchmarkId::new(format!("drc_{d}_{n}/learner_step"), DRC_BATCH),
+            |bench| {
+                bench.iter(|| {
+                    let model = net.take().unwrap();
+                    let out = model.forward(states.clone());
+                    let loss = out.logits.powf_scalar(2.0).mean() + out.q.powf_scalar(2.0).mean();
+                    let grads = GradientsParams::from_grads(loss.backward(), &model);
+                    net = Some(opt.step(1e-4, model, grads));
+                })
+            },
+        );
+        let act_device = Device::flex();
+        let model = config.init(&act_device).unwrap();
+        for batch in [1, 16] {
+            let states = Tensor::<4>::random([batch, 4, gh, gw], Distribution::Bernoulli(0.3), &act_device);
+            group.throughput(Throughput::Elements(batch as u64));
+            group.bench_function(BenchmarkId::new(format!("drc_{d}_{n}/act"), batch), |bench| {
+                bench.iter(|| {
+                    let logits: Vec<f32> = model
+                        .forward(states.clone())
+                        .logits
+                        .into_data()
+                        .try_into_vec_as::<f32>()
+                        .unwrap();
+                    black_box(logits)
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, controllers, planners);
+criterion_main!(benches);

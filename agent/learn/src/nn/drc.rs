@@ -1,0 +1,312 @@
+//! DRC(D, N), the repeated ConvLSTM planner of Guez et al. 2019 (LEARNING.md 5): a conv
+//! encoder of the 10x10x4 abstract state, D ConvLSTM layers ticked N times per step with the
+//! encoding skipped into every layer, a top-down skip from the last layer to the first,
+//! pool-and-inject, and trainable initial states; policy logits and Q-values over the five
+//! instructions of `mujoban_levels::Action::ALL` (N, E, S, W, stay).
+//!
+//! The paper's planner is the feed-forward variant ([`Drc::forward`]): every call starts from
+//! the trainable initial state. [`Drc::step`] carries the state instead (the original DRC).
+
+use burn::module::{Module, Param};
+use burn::nn::conv::{Conv2d, Conv2dConfig};
+use burn::nn::{Initializer, Linear, LinearConfig, PaddingConfig2d};
+use burn::tensor::activation::relu;
+use burn::tensor::{Device, Tensor};
+use mujoban_levels::Action;
+use serde::{Deserialize, Serialize};
+
+use super::conv_lstm::{ConvLstmCell, ConvLstmConfig, ConvLstmState};
+use crate::error::{Error, Result};
+
+/// The shape of a [`Drc`]. The default is DRC(3, 3) with the paper's widths.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DrcConfig {
+    /// Input planes (default 4: wall, target, player, box; `levels::env::CHANNELS`).
+    pub input_channels: usize,
+    /// Grid height and width, cells (default `[10, 10]`, the padded level size).
+    pub grid: [usize; 2],
+    /// Channels of the encoder's 3x3 ReLU'd convolutions, in order (default `[32, 32]`).
+    pub encoder: Vec<usize>,
+    /// Hidden channels of every ConvLSTM layer (default 32).
+    pub hidden: usize,
+    /// D, the number of stacked ConvLSTM layers (default 3).
+    pub depth: usize,
+    /// N, the ticks of the stack per step (default 3).
+    pub ticks: usize,
+    /// Width of the ReLU'd FC layer before the heads (default 256).
+    pub fc: usize,
+    /// Outputs of the policy and Q heads (default 5, `Action::COUNT`).
+    pub actions: usize,
+}
+
+impl Default for DrcConfig {
+    fn default() -> Self {
+        Self {
+            input_channels: mujoban_levels::env::CHANNELS,
+            grid: [mujoban_levels::difficulty::PADDED_SIZE; 2],
+            encoder: vec![32, 32],
+            hidden: 32,
+            depth: 3,
+            ticks: 3,
+            fc: 256,
+            actions: Action::COUNT,
+        }
+    }
+}
+
+impl DrcConfig {
+    /// DRC(`depth`, `ticks`) with the default widths.
+    pub fn new(depth: usize, ticks: usize) -> Self {
+        Self {
+            depth,
+            ticks,
+            ..Self::default()
+        }
+    }
+
+    /// Checks that every size is positive.
+    pub fn validate(&self) -> Result<()> {
+        let sizes = [
+            ("drc.input_channels", self.input_channels),
+            ("drc.grid", self.grid[0].min(self.grid[1])),
+            ("drc.hidden", self.hidden),
+            ("drc.depth", self.depth),
+            ("drc.ticks", self.ticks),
+            ("drc.fc", self.fc),
+            ("drc.actions", self.actions),
+        ];
+        for (field, value) in sizes {
+            if value == 0 {
+                return Err(Error::Config {
+                    field,
+                    value: "0".into(),
+                    reason: "must be positive",
+                });
+            }
+        }
+        if self.encoder.is_empty() || self.encoder.contains(&0) {
+            return Err(Error::Config {
+                field: "drc.encoder",
+                value: format!("{:?}", self.encoder),
+                reason: "needs at least one convolution, all widths positive",
+            });
+        }
+        Ok(())
+    }
+
+    /// Validates the config and builds the network on `device`.
+    pub fn init(&self, device: &Device) -> Result<Drc> {
+        self.validate()?;
+        let mut encoder = Vec::with_capacity(self.encoder.len());
+        let mut cin = self.input_channels;
+        for &c in &self.encoder {
+            encoder.push(
+                Conv2dConfig::new([cin, c], [3, 3])
+                    .with_padding(PaddingConfig2d::Explicit(1, 1, 1, 1))
+                    .init(device),
+            );
+            cin = c;
+        }
+        let (c, [h, w]) = (self.hidden, self.grid);
+        let cell = ConvLstmConfig {
+            input: cin + 2 * c,
+            hidden: c,
+            ..ConvLstmConfig::default()
+        };
+        let zeros = || Initializer::Zeros.init([c, h, w], device);
+        Ok(Drc {
+            encoder,
+            cells: (0..self.depth)
+                .map(|_| cell.init(device))
+                .collect::<Result<_>>()?,
+            inject: (0..self.depth)
+                .map(|_| LinearConfig::new(2 * c, c).init(device))
+                .collect(),
+            initial_cell: (0..self.depth).map(|_| zeros()).collect(),
+            initial_hidden: (0..self.depth).map(|_| zeros()).collect(),
+            fc: LinearConfig::new(c * h * w, self.fc).init(device),
+            policy: LinearConfig::new(self.fc, self.actions).init(device),
+            q: LinearConfig::new(self.fc, self.actions).init(device),
+            ticks: self.ticks,
+        })
+    }
+}
+
+/// The state of the D layers, carried between steps by [`Drc::step`].
+#[derive(Debug, Clone)]
+pub struct DrcState {
+    /// One ConvLSTM state per layer, first to last.
+    pub layers: Vec<ConvLstmState>,
+}
+
+/// What a DRC step outputs.
+#[derive(Debug, Clone)]
+pub struct DrcOutput {
+    /// Policy logits over `Action::ALL`, `[B, actions]`.
+    pub logits: Tensor<2>,
+    /// Q-value of each action, `[B, actions]`.
+    pub q: Tensor<2>,
+}
+
+/// The DRC(D, N) network built by [`DrcConfig::init`].
+#[derive(Module, Debug)]
+pub struct Drc {
+    encoder: Vec<Conv2d>,
+    cells: Vec<ConvLstmCell>,
+    inject: Vec<Linear>,
+    initial_cell: Vec<Param<Tensor<3>>>,
+    initial_hidden: Vec<Param<Tensor<3>>>,
+    fc: Linear,
+    policy: Linear,
+    q: Linear,
+    ticks: usize,
+}
+
+impl Drc {
+    /// The trainable initial state, repeated for `batch` inputs.
+    pub fn initial_state(&self, batch: usize) -> DrcState {
+        let expand = |p: &Param<Tensor<3>>| {
+            let p = p.val();
+            let [c, h, w] = p.dims();
+            p.unsqueeze_dim::<4>(0).expand([batch, c, h, w])
+        };
+        let layers = self
+            .initial_cell
+            .iter()
+            .zip(&self.initial_hidden)
+            .map(|(cell, hidden)| ConvLstmState {
+                cell: expand(cell),
+                hidden: expand(hidden),
+            })
+            .collect();
+        DrcState { layers }
+    }
+
+    /// The feed-forward planner: one step from the trainable initial state.
+    ///
+    /// # Shapes
+    /// - `states`: `[B, input_channels, H, W]` (see [`crate::nn::input::abstract_states`])
+    /// - output: logits and Q `[B, actions]`
+    pub fn forward(&self, states: Tensor<4>) -> DrcOutput {
+        let batch = states.dims()[0];
+        self.step(states, self.initial_state(batch)).0
+    }
+
+    /// One step of N ticks from `state`, returning the outputs and the next state.
+    ///
+    /// # Shapes
+    /// - `states`: `[B, input_channels, H, W]`; `state`: `[B, hidden, H, W]` per layer
+    /// - output: logits and Q `[B, actions]`, and the next state
+    pub fn step(&self, states: Tensor<4>, state: DrcState) -> (DrcOutput, DrcState) {
+        let mut e = states;
+        for conv in &self.encoder {
+            e = relu(conv.forward(e));
+        }
+        let [b, _, h, w] = e.dims();
+        let mut layers = state.layers;
+        for _ in 0..self.ticks {
+            // Top-down skip: the first layer sees the last layer's hidden state of the previous tick.
+            let mut below = layers[layers.len() - 1].hidden.clone();
+            for (d, cell) in self.cells.iter().enumerate() {
+                let own = layers[d].clone();
+                let c = cell.hidden_size();
+                let mean = own.hidden.clone().mean_dims(&[2, 3]).reshape([b, c]);
+                let max = own.hidden.clone().max_dims(&[2, 3]).reshape([b, c]);
+                let inject = self.inject[d].forward(Tensor::cat(vec![mean, max], 1));
+                let inject = inject.reshape([b, c, 1, 1]).expand([b, c, h, w]);
+                let next = cell.forward(Tensor::cat(vec![e.clone(), below, inject], 1), own);
+                below = next.hidden.clone();
+                layers[d] = next;
+            }
+        }
+        let top: Tensor<2> = layers[layers.len() - 1].hidden.clone().flatten(1, 3);
+        let x = relu(self.fc.forward(top));
+        let output = DrcOutput {
+            logits: self.policy.forward(x.clone()),
+            q: self.q.forward(x),
+        };
+        (output, DrcState { layers })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nn::params_without_grad;
+    use burn::tensor::Distribution;
+
+    fn tiny(depth: usize, ticks: usize) -> DrcConfig {
+        DrcConfig {
+            grid: [5, 4],
+            encoder: vec![4, 4],
+            hidden: 3,
+            fc: 8,
+            ..DrcConfig::new(depth, ticks)
+        }
+    }
+
+    fn random_states(batch: usize, device: &Device) -> Tensor<4> {
+        Tensor::<4>::random([batch, 4, 5, 4], Distribution::Bernoulli(0.3), device)
+    }
+
+    #[test]
+    fn heads_have_one_output_per_action() {
+        let device = Device::flex();
+        for (d, n) in [(1, 1), (3, 3), (2, 1)] {
+            let drc = tiny(d, n).init(&device).unwrap();
+            let out = drc.forward(random_states(2, &device));
+            assert_eq!(out.logits.dims(), [2, Action::ALL.len()], "DRC({d}, {n})");
+            assert_eq!(out.q.dims(), [2, Action::ALL.len()], "DRC({d}, {n})");
+            let (_, state) = drc.step(random_states(2, &device), drc.initial_state(2));
+            assert_eq!(state.layers.len(), d);
+            assert_eq!(state.layers[0].hidden.dims(), [2, 3, 5, 4]);
+        }
+    }
+
+    #[test]
+    fn feed_forward_calls_do_not_depend_on_earlier_calls() {
+        let device = Device::flex();
+        let drc = tiny(2, 2).init(&device).unwrap();
+        let x = random_states(3, &device);
+        let first = drc.forward(x.clone()).logits;
+        let _ = drc.forward(random_states(3, &device));
+        let again = drc.forward(x.clone()).logits;
+        let diff: f32 = (first.clone() - again).abs().max().into_scalar();
+        assert_eq!(diff, 0.0, "feed-forward DRC changed between identical calls");
+        // Carrying the state from a previous step does change the output.
+        let (_, state) = drc.step(x.clone(), drc.initial_state(3));
+        let carried = drc.step(x, state).0.logits;
+        let moved: f32 = (first - carried).abs().max().into_scalar();
+        assert!(moved > 0.0, "a carried state left the output unchanged");
+    }
+
+    #[test]
+    fn every_parameter_gets_a_gradient() {
+        // Two ticks at least: the initial states start at zero, so at the first tick the
+        // pool-and-inject weights see zeros; from the second on they see hidden states.
+        for (d, n) in [(1, 2), (3, 2)] {
+            let device = Device::flex().autodiff();
+            let drc = tiny(d, n).init(&device).unwrap();
+            let out = drc.forward(random_states(2, &device));
+            let grads = (out.logits.sum() + out.q.powf_scalar(2.0).sum()).backward();
+            let missing = params_without_grad(&drc, &grads);
+            assert!(missing.is_empty(), "DRC({d}, {n}): no gradient for {missing:?}");
+        }
+    }
+
+    #[test]
+    fn invalid_configs_are_errors() {
+        let device = Device::flex();
+        assert!(DrcConfig::new(0, 1).init(&device).is_err());
+        assert!(DrcConfig::new(1, 0).init(&device).is_err());
+        assert!(
+            DrcConfig {
+                encoder: vec![],
+                ..DrcConfig::default()
+            }
+            .init(&device)
+            .is_err()
+        );
+    }
+}
