@@ -33,6 +33,33 @@ pub enum Error {
         /// What to do instead.
         hint: &'static str,
     },
+    /// A checkpoint (or a part of one) could not be read back.
+    #[error("checkpoint {what}: {reason}")]
+    Checkpoint {
+        /// The part of the checkpoint.
+        what: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A burn record (network or optimiser state) could not be saved or loaded.
+    #[error("{path}: {reason}")]
+    Record {
+        /// The file.
+        path: std::path::PathBuf,
+        /// burn's message.
+        reason: String,
+    },
+    /// A serialised config or state did not parse.
+    #[error("{path}: {reason}")]
+    Parse {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The parser's message.
+        reason: String,
+    },
+    /// The environment failed.
+    #[error("environment: {0}")]
+    Env(String),
     /// Reading or writing a run folder failed.
     #[error("{path}: {source}")]
     Io {

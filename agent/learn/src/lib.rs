@@ -11,12 +11,20 @@
 //! - [`mpo`]: MPO losses (continuous and discrete) as pure functions.
 //! - [`replay`]: transition and sequence replay with a rate limiter.
 //! - [`run`]: run folders, checkpoints, metrics and plots.
+//! - [`env`]: the batched environment trait the training loop drives, with a point-mass task,
+//!   abstract Sokoban and a fake env for tests.
+//! - [`train`]: MPO learners (continuous and discrete), the actor and the deterministic
+//!   single-threaded actor-learner loop with checkpoints and resume.
+//! - [`rng`]: the seeded generator whose position checkpoints save.
 
 pub mod backend;
+pub mod env;
 pub mod error;
 pub mod mpo;
 pub mod nn;
 pub mod replay;
+pub mod rng;
 pub mod run;
+pub mod train;
 
 pub use error::{Error, Result};

@@ -1,0 +1,402 @@
+//! The deterministic single-threaded actor-learner loop with checkpoints and resume.
+//!
+//! Each turn of [`Trainer::run`] either takes a learner step (when the rate limiter lets the
+//! learner sample a batch) or an actor step of the whole env batch (when it lets the actors
+//! insert). The choice depends only on the counters, never on timing, so a run is a function
+//! of its seed; a checkpoint holds everything the loop reads (networks, targets, optimiser
+//! states, duals, the replay with its generator and limiter, the adder's queues, the actor's
+//! generator, observations and episode sums, the env's state and the counters), so a resumed
+//! run continues bit for bit.
+
+use super::{Learner, Policy, TrainConfig};
+use crate::env::{BatchEnv, BatchStep, train_seed};
+use crate::error::{Error, Result};
+use crate::replay::{NStepAdder, TransitionReplay, TransitionSpec};
+use crate::rng::{RngState, SeededRng};
+use crate::run::{
+    CheckpointReader, CheckpointSchedule, CheckpointWriter, Metric, MetricsLine, MetricsWriter, Progress,
+    RunDir, StopFlag,
+};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// How far a run has come.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Counters {
+    /// Env steps, summed over the batch.
+    pub env_steps: u64,
+    /// Learner steps.
+    pub learner_steps: u64,
+    /// Training episodes started (the next one's seed index).
+    pub episodes: u64,
+    /// Wall time of all sessions so far, seconds (at the last checkpoint or log).
+    pub wall_s: f64,
+}
+
+/// Sums since the last metrics line.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+struct Window {
+    episodes: u64,
+    returns: f64,
+    lengths: f64,
+    successes: f64,
+    sums: Vec<f64>,
+    counts: Vec<u64>,
+    env_steps_at: u64,
+    learner_steps_at: u64,
+    wall_at: f64,
+}
+
+#[derive(Serialize, Deserialize)]
+struct ActorState {
+    rng: RngState,
+    obs: Vec<f32>,
+    episode_return: Vec<f64>,
+    episode_length: Vec<u64>,
+}
+
+/// The actor-learner loop over an env batch `E` and a learner `L`.
+pub struct Trainer<E: BatchEnv, L: Learner> {
+    config: TrainConfig,
+    env: E,
+    learner: L,
+    policy: L::Policy,
+    replay: TransitionReplay,
+    adder: NStepAdder,
+    rng: SeededRng,
+    obs: Vec<f32>,
+    actions: Vec<f32>,
+    out: BatchStep,
+    episode_return: Vec<f64>,
+    episode_length: Vec<u64>,
+    counters: Counters,
+    window: Window,
+    run: Option<RunDir>,
+    metrics: Option<MetricsWriter>,
+    schedule: CheckpointSchedule,
+    progress: Option<Progress>,
+    session: Instant,
+    wall_before: f64,
+}
+
+impl<E: BatchEnv, L: Learner> Trainer<E, L> {
+    /// A new run at step 0: every slot starts an episode. With a run folder, metrics and
+    /// checkpoints go there; the caller saves the resolved config into it first
+    /// ([`RunDir::save_config`]), and a folder that already has a checkpoint is refused.
+    pub fn new(config: TrainConfig, mut env: E, learner: L, run: Option<RunDir>) -> Result<Self> {
+        config.validate(env.batch())?;
+        if let Some(r) = &run
+            && CheckpointReader::latest(r)?.is_some()
+        {
+            return Err(Error::Checkpoint {
+                what: r.root().display().to_string(),
+                reason: "this run already has checkpoints; resume it instead".into(),
+            });
+        }
+        let spec = env.spec();
+        let b = env.batch();
+        let tspec = TransitionSpec {
+            obs_dim: spec.obs_dim,
+            action_dim: spec.action.width(),
+        };
+        let replay = TransitionReplay::new(
+            tspec,
+            config.replay_capacity,
+            config.seed ^ 0x7e91_a4c3,
+            config.limiter,
+        )?;
+        let mut obs = vec![0.0; b * spec.obs_dim];
+        let slots: Vec<usize> = (0..b).collect();
+        let seeds: Vec<u64> = (0..b as u64).map(|i| train_seed(config.seed, i)).collect();
+        env.reset(&slots, &seeds, &mut obs)?;
+        let metrics = match &run {
+            Some(r) => Some(MetricsWriter::open(&r.metrics(), Some(0))?),
+            None => None,
+        };
+        let window = Window {
+            sums: vec![0.0; Metric::ALL.len()],
+            counts: vec![0; Metric::ALL.len()],
+            ..Window::default()
+        };
+        Ok(Trainer {
+            policy: learner.snapshot(),
+            adder: NStepAdder::new(config.n_step, config.discount, b),
+            rng: SeededRng::new(config.seed ^ 0xac70_5eed),
+            actions: vec![0.0; b * spec.action.width()],
+            out: BatchStep::new(b, spec.obs_dim),
+            episode_return: vec![0.0; b],
+            episode_length: vec![0; b],
+            counters: Counters {
+                episodes: b as u64,
+                ..Counters::default()
+            },
+            window,
+            schedule: CheckpointSchedule::every_minutes(config.checkpoint_minutes),
+            progress: config.progress.then(|| Progress::new(config.env_steps, 0)),
+            session: Instant::now(),
+            wall_before: 0.0,
+            config,
+            env,
+            learner,
+            replay,
+            obs,
+            run,
+            metrics,
+        })
+    }
+
+    /// Continues the run in `run` from its latest checkpoint. `env` and `learner` must be
+    /// built as for the original run (from its saved config); their state is then replaced by
+    /// the checkpoint's. Metrics lines the interrupted session wrote after the checkpoint are
+    /// dropped. An env that cannot snapshot restarts every slot with fresh episodes (the run
+    /// then is no longer bit-identical to an uninterrupted one).
+    pub fn resume(config: TrainConfig, env: E, learner: L, run: RunDir) -> Result<Self> {
+        let r = CheckpointReader::latest(&run)?.ok_or_else(|| Error::Checkpoint {
+            what: run.root().display().to_string(),
+            reason: "no checkpoint to resume from".into(),
+        })?;
+        let mut t = Trainer::new(config, env, learner, None)?;
+        t.learner.load(&r)?;
+        t.policy = t.learner.snapshot().load(&r, "actor_policy")?;
+        let path = r.path("replay.bin");
+        let file = std::fs::File::open(&path).map_err(|source| Error::Io { path, source })?;
+        t.replay = TransitionReplay::load(&mut std::io::BufReader::new(file))?;
+        t.adder = r.json("adder")?;
+        let actor: ActorState = r.json("actor")?;
+        t.counters = r.json("counters")?;
+        t.window = r.json("window")?;
+        if r.path("env.bin").exists() {
+            t.env.load_state(&r.bytes("env.bin")?)?;
+            t.obs = actor.obs;
+            t.episode_return = actor.episode_return;
+            t.episode_length = actor.episode_length;
+        } else {
+            let b = t.env.batch();
+            let slots: Vec<usize> = (0..b).collect();
+            let seeds: Vec<u64> = (0..b as u64)
+                .map(|i| train_seed(t.config.seed, t.counters.episodes + i))
+                .collect();
+            t.counters.episodes += b as u64;
+            t.env.reset(&slots, &seeds, &mut t.obs)?;
+            t.adder = NStepAdder::new(t.config.n_step, t.config.discount, b);
+        }
+        t.rng = SeededRng::from_state(actor.rng);
+        t.wall_before = t.counters.wall_s;
+        t.metrics = Some(MetricsWriter::open(&run.metrics(), Some(r.step()))?);
+        t.progress = t
+            .config
+            .progress
+            .then(|| Progress::new(t.config.env_steps, t.counters.env_steps));
+        t.run = Some(run);
+        Ok(t)
+    }
+
+    /// Runs until `until` env steps (or the configured budget, whichever is smaller) or until
+    /// `stop` is raised; with a run folder it checkpoints every `checkpoint_minutes` and when
+    /// stopped. Returns the counters.
+    pub fn run(&mut self, until: u64, stop: &StopFlag) -> Result<Counters> {
+        let until = until.min(self.config.env_steps);
+        while self.counters.env_steps < until {
+            if stop.is_raised() {
+                if self.run.is_some() {
+                    self.checkpoint()?;
+                }
+                break;
+            }
+            if self.run.is_some() && self.schedule.due() {
+                self.checkpoint()?;
+            }
+            let b = self.learner.batch_size();
+            if self.replay.limiter().can_sample(b) {
+                self.learn()?;
+            } else if self.replay.limiter().can_insert() {
+                self.act()?;
+            } else {
+                return Err(Error::Config {
+                    field: "limiter",
+                    value: format!("{:?}", self.replay.limiter()),
+                    reason: "neither inserting nor sampling is allowed",
+                });
+            }
+        }
+        if let Some(p) = &self.progress {
+            p.finish();
+        }
+        self.counters.wall_s = self.wall();
+        Ok(self.counters)
+    }
+
+    fn wall(&self) -> f64 {
+        self.wall_before + self.session.elapsed().as_secs_f64()
+    }
+
+    fn learn(&mut self) -> Result<()> {
+        let batch = self.replay.sample(self.learner.batch_size());
+        let stats = self.learner.step(&batch)?;
+        for (m, v) in stats {
+            let k = Metric::ALL.iter().position(|x| *x == m).expect("metric in ALL");
+            self.window.sums[k] += v;
+            self.window.counts[k] += 1;
+        }
+        self.counters.learner_steps += 1;
+        if self.counters.learner_steps % self.config.actor_update_period == 0 {
+            self.policy = self.learner.snapshot();
+        }
+        if self.counters.learner_steps % self.config.log_every == 0 {
+            self.log()?;
+        }
+        Ok(())
+    }
+
+    fn act(&mut self) -> Result<()> {
+        let spec = self.env.spec();
+        let (b, o, w) = (self.env.batch(), spec.obs_dim, spec.action.width());
+        self.policy
+            .act(&self.obs, b, true, &mut self.rng, &mut self.actions);
+        self.env.step(&self.actions, &mut self.out)?;
+        let mut ended = Vec::new();
+        for i in 0..b {
+            let (r, term, trunc) = (self.out.reward[i], self.out.terminal[i], self.out.truncated[i]);
+            self.episode_return[i] += r as f64;
+            self.episode_length[i] += 1;
+            self.adder.add(
+                i,
+                &self.obs[i * o..(i + 1) * o],
+                &self.actions[i * w..(i + 1) * w],
+                r,
+                term,
+                trunc,
+                &self.out.obs[i * o..(i + 1) * o],
+                &mut self.replay,
+            );
+            if term || trunc {
+                self.window.episodes += 1;
+                self.window.returns += self.episode_return[i];
+                self.window.lengths += self.episode_length[i] as f64;
+                self.window.successes += self.out.success[i] as u8 as f64;
+                self.episode_return[i] = 0.0;
+                self.episode_length[i] = 0;
+                ended.push(i);
+            }
+        }
+        self.obs.copy_from_slice(&self.out.obs);
+        self.counters.env_steps += b as u64;
+        if !ended.is_empty() {
+            let seeds: Vec<u64> = (0..ended.len() as u64)
+                .map(|k| train_seed(self.config.seed, self.counters.episodes + k))
+                .collect();
+            self.counters.episodes += ended.len() as u64;
+            self.env.reset(&ended, &seeds, &mut self.obs)?;
+        }
+        Ok(())
+    }
+
+    fn log(&mut self) -> Result<()> {
+        let wall = self.wall();
+        let w = &mut self.window;
+        let mut line = MetricsLine {
+            learner_steps: self.counters.learner_steps,
+            env_steps: self.counters.env_steps,
+            wall_s: wall,
+            ..MetricsLine::default()
+        };
+        if w.episodes > 0 {
+            let n = w.episodes as f64;
+            line.values.insert(Metric::EpisodeReturn, w.returns / n);
+            line.values.insert(Metric::EpisodeLength, w.lengths / n);
+            line.values.insert(Metric::Success, w.successes / n);
+        }
+        for (k, m) in Metric::ALL.iter().enumerate() {
+            if w.counts[k] > 0 {
+                line.values.insert(*m, w.sums[k] / w.counts[k] as f64);
+            }
+        }
+        let dt = (wall - w.wall_at).max(1e-9);
+        line.values.insert(
+            Metric::EnvStepsPerS,
+            (self.counters.env_steps - w.env_steps_at) as f64 / dt,
+        );
+        line.values.insert(
+            Metric::LearnerStepsPerS,
+            (self.counters.learner_steps - w.learner_steps_at) as f64 / dt,
+        );
+        *w = Window {
+            sums: vec![0.0; Metric::ALL.len()],
+            counts: vec![0; Metric::ALL.len()],
+            env_steps_at: self.counters.env_steps,
+            learner_steps_at: self.counters.learner_steps,
+            wall_at: wall,
+            ..Window::default()
+        };
+        if let Some(p) = &self.progress {
+            let ret = line
+                .values
+                .get(&Metric::EpisodeReturn)
+                .map(|r| format!("return {r:.2}"))
+                .unwrap_or_default();
+            p.update(self.counters.env_steps, ret);
+        }
+        if let Some(m) = &mut self.metrics {
+            m.write(&line)?;
+        }
+        Ok(())
+    }
+
+    /// Writes a checkpoint now (also what a raised [`StopFlag`] does); returns its folder.
+    pub fn checkpoint(&mut self) -> Result<PathBuf> {
+        let run = self.run.as_ref().ok_or_else(|| Error::Checkpoint {
+            what: "trainer".into(),
+            reason: "a run without a run folder cannot checkpoint".into(),
+        })?;
+        self.counters.wall_s = self.wall();
+        let w = CheckpointWriter::begin(run, self.counters.learner_steps)?;
+        self.learner.save(&w)?;
+        self.policy.save(&w, "actor_policy")?;
+        let path = w.path("replay.bin");
+        let io = |source| Error::Io {
+            path: path.clone(),
+            source,
+        };
+        let mut file = std::io::BufWriter::new(std::fs::File::create(&path).map_err(io)?);
+        self.replay.save(&mut file).map_err(io)?;
+        std::io::Write::flush(&mut file).map_err(io)?;
+        drop(file);
+        w.json("adder", &self.adder)?;
+        w.json(
+            "actor",
+            &ActorState {
+                rng: self.rng.state(),
+                obs: self.obs.clone(),
+                episode_return: self.episode_return.clone(),
+                episode_length: self.episode_length.clone(),
+            },
+        )?;
+        if let Some(state) = self.env.save_state() {
+            w.bytes("env.bin", &state)?;
+        }
+        w.json("counters", &self.counters)?;
+        w.json("window", &self.window)?;
+        w.commit(self.config.keep_checkpoints)
+    }
+
+    /// The counters.
+    pub fn counters(&self) -> Counters {
+        self.counters
+    }
+
+    /// The actors' current policy snapshot.
+    pub fn policy(&self) -> &L::Policy {
+        &self.policy
+    }
+
+    /// The learner.
+    pub fn learner(&self) -> &L {
+        &self.learner
+    }
+
+    /// The replay.
+    pub fn replay(&self) -> &TransitionReplay {
+        &self.replay
+    }
+}
