@@ -69,7 +69,7 @@ impl ConvLstmConfig {
                 });
             }
         }
-        if self.kernel % 2 == 0 {
+        if self.kernel.is_multiple_of(2) {
             return Err(Error::Config {
                 field: "conv_lstm.kernel",
                 value: self.kernel.to_string(),
