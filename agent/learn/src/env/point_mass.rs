@@ -54,7 +54,8 @@ pub struct PointMass {
 impl PointMass {
     /// A batch per `config`; every slot starts at the origin with its goal there (reset it).
     pub fn new(config: PointMassConfig) -> Result<PointMass> {
-        if config.batch == 0 || config.max_steps == 0 || !(config.max_speed > 0.0) {
+        if config.batch == 0 || config.max_steps == 0 || config.max_speed.is_nan() || config.max_speed <= 0.0
+        {
             return Err(Error::Config {
                 field: "point_mass",
                 value: format!("{config:?}"),

@@ -98,8 +98,14 @@ impl BatchEnv for SokobanBatch {
     }
 
     fn step(&mut self, actions: &[f32], out: &mut BatchStep) -> Result<()> {
-        for i in 0..self.envs.len() {
-            let a = actions[i];
+        if actions.len() != self.envs.len() {
+            return Err(Error::Env(format!(
+                "{} actions for {} slots",
+                actions.len(),
+                self.envs.len()
+            )));
+        }
+        for (i, &a) in actions.iter().enumerate() {
             let action = Action::ALL
                 .get(a as usize)
                 .copied()

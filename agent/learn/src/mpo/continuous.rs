@@ -223,8 +223,9 @@ mod tests {
         assert_eq!(loss.stats.kl_std, 0.0);
         let grads = loss.total.backward();
         let s = std::f32::consts::E / (1.0 + std::f32::consts::E);
-        let want_mu = -((1.0 - s) * -1.0 + s * 2.0);
-        let want_sigma = -((1.0 - s) * 0.0 + s * 3.0);
+        // a = (-1, 2): sum_j q_j a_j = 2s - (1 - s); sum_j q_j (a_j^2 - 1) = 3s.
+        let want_mu = -(2.0 * s - (1.0 - s));
+        let want_sigma = -3.0 * s;
         let (g_mu, g_sigma) = (grad(&mean, &grads), grad(&std, &grads));
         assert!((g_mu - want_mu).abs() < 1e-5, "dL/dmu {g_mu}, want {want_mu}");
         assert!(

@@ -78,7 +78,7 @@ impl LearnerConfig {
                 return Err(bad(field, v, "must be finite and > 0"));
             }
         }
-        if !(self.grad_clip > 0.0) {
+        if self.grad_clip.is_nan() || self.grad_clip <= 0.0 {
             return Err(bad("learner.grad_clip", self.grad_clip, "must be > 0"));
         }
         if self.target_update_period == 0 || self.batch_size == 0 {

@@ -172,7 +172,7 @@ impl Learner for ContinuousLearner {
             .dual_opt
             .step(self.config.dual_lr, self.duals.clone(), g_duals);
         self.steps += 1;
-        if self.steps % self.config.target_update_period == 0 {
+        if self.steps.is_multiple_of(self.config.target_update_period) {
             self.target_policy = self.policy.clone().no_grad();
             self.target_critic = self.critic.clone().no_grad();
         }

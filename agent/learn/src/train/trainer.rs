@@ -240,10 +240,14 @@ impl<E: BatchEnv, L: Learner> Trainer<E, L> {
             self.window.counts[k] += 1;
         }
         self.counters.learner_steps += 1;
-        if self.counters.learner_steps % self.config.actor_update_period == 0 {
+        if self
+            .counters
+            .learner_steps
+            .is_multiple_of(self.config.actor_update_period)
+        {
             self.policy = self.learner.snapshot();
         }
-        if self.counters.learner_steps % self.config.log_every == 0 {
+        if self.counters.learner_steps.is_multiple_of(self.config.log_every) {
             self.log()?;
         }
         Ok(())
