@@ -6,7 +6,7 @@
 
 use super::{ActionSpace, BatchEnv, BatchStep, EnvSpec};
 use crate::error::{Error, Result};
-use mujoban_levels::env::CHANNELS;
+use mujoban_levels::encoding::CHANNELS;
 use mujoban_levels::{Action, Level, LevelSource, RewardConfig, SokobanEnv, SokobanEnvConfig};
 use serde::{Deserialize, Serialize};
 

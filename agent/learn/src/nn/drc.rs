@@ -43,7 +43,7 @@ pub struct DrcConfig {
 impl Default for DrcConfig {
     fn default() -> Self {
         Self {
-            input_channels: mujoban_levels::env::CHANNELS,
+            input_channels: mujoban_levels::encoding::CHANNELS,
             grid: [mujoban_levels::difficulty::PADDED_SIZE; 2],
             encoder: vec![32, 32],
             hidden: 32,

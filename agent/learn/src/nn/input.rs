@@ -1,5 +1,5 @@
 //! Arrays from the environments become tensors here: `u8` images and abstract states in
-//! `[B, H, W, C]` row-major order (as the renderer and `levels::write_layers` write them) turn
+//! `[B, H, W, C]` row-major order (as the renderer and `levels::encoding::encode` write them) turn
 //! into `[B, C, H, W]` float tensors, the layout burn's convolutions take.
 
 use burn::tensor::{DType, Device, Int, Tensor, TensorData};
@@ -15,7 +15,7 @@ pub fn images(bytes: &[u8], batch: usize, height: usize, width: usize, device: &
     channels_last_u8(bytes, [batch, height, width, 3], 1.0 / 255.0, device)
 }
 
-/// `u8` 0/1 abstract states `[B, H, W, 4]` (wall, target, player, box; `levels::write_layers`)
+/// `u8` 0/1 abstract states `[B, H, W, 4]` (wall, target, player, box; `levels::encoding::encode`)
 /// as float 0/1 planes.
 ///
 /// # Shapes
@@ -30,7 +30,7 @@ pub fn abstract_states(
 ) -> Result<Tensor<4>> {
     channels_last_u8(
         bytes,
-        [batch, height, width, mujoban_levels::env::CHANNELS],
+        [batch, height, width, mujoban_levels::encoding::CHANNELS],
         1.0,
         device,
     )
