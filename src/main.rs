@@ -26,6 +26,10 @@ enum Command {
     Episode(cli::episode::Args),
     /// Replay reference traces of the original and report the fidelity of each.
     Fidelity(cli::fidelity::Args),
+    /// Train with MPO from a preset or a config, in a resumable run folder.
+    Train(cli::train::Args),
+    /// Draw the learning curves of a run folder to PNG.
+    Plot(cli::plot::Args),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -37,6 +41,8 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Eval(args)) => cli::eval::run(args),
         Some(Command::Episode(args)) => cli::episode::run(args),
         Some(Command::Fidelity(args)) => cli::fidelity::run(args),
+        Some(Command::Train(args)) => cli::train::run(args),
+        Some(Command::Plot(args)) => cli::plot::run(args),
         None => cli::demo::run(),
     }
 }

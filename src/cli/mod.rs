@@ -6,8 +6,10 @@ pub mod episode;
 pub mod eval;
 pub mod fidelity;
 pub mod levels;
+pub mod plot;
 pub mod render;
 pub mod rollout;
+pub mod train;
 pub mod video;
 
 use anyhow::{Context, Result};

@@ -160,3 +160,37 @@ fn eval_composes_agents_from_modules_and_reports_level_sets_by_name() {
     assert!(text.contains("| level set | 2 | 100.0% |"), "{text}");
     assert!(!text.contains("| 0 |"), "a level set is not difficulty 0:\n{text}");
 }
+
+/// A tiny training run from a config file: the run folder holds the config (saved before
+/// step 0), metrics, a checkpoint and the curves; `--resume` of the finished run continues
+/// from its checkpoint with its own config (no steps left, same counters); `mujoban plot`
+/// redraws the curves.
+#[test]
+fn a_training_run_writes_its_folder_and_resumes() {
+    let dir = temp_dir("train");
+    std::fs::write(
+        dir.join("tiny.toml"),
+        "eval_episodes = 16\n[task]\nkind = \"point-mass\"\n[task.env]\nbatch = 4\n\
+         [train]\nenv_steps = 1200\nlog_every = 10\nreplay_capacity = 5000\n\
+         [train.limiter]\nmin_size_to_sample = 200\nerror_buffer = 1000.0\n\
+         [train.learner]\nhidden = [16]\nbatch_size = 32\n",
+    )
+    .unwrap();
+    let out = mujoban(&["train", "--config", "tiny.toml", "--run-dir", "run"], &dir);
+    let text = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(text.contains("1200 env steps"), "{text}");
+    let run = dir.join("run");
+    for f in ["config.toml", "metrics.jsonl", "plots/curves.png"] {
+        assert!(run.join(f).exists(), "{f} missing in the run folder:\n{text}");
+    }
+    assert!(std::fs::read_dir(run.join("checkpoints")).unwrap().count() > 0);
+    let again = mujoban(&["train", "--resume", "run"], &dir);
+    let again = String::from_utf8_lossy(&again.stdout).to_string();
+    assert!(again.contains("1200 env steps"), "{again}");
+    let e = mujoban_fails(&["train", "--config", "tiny.toml", "--run-dir", "run"], &dir);
+    assert!(e.contains("resume"), "a second run into the same folder is refused: {e}");
+    let plotted = mujoban(&["plot", "run"], &dir);
+    assert!(String::from_utf8_lossy(&plotted.stdout).contains("curves.png"));
+    let e = mujoban_fails(&["train", "no-such-preset"], &dir);
+    assert!(e.contains("point-mass, sokoban-easy"), "{e}");
+}

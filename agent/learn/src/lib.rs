@@ -25,6 +25,7 @@ pub mod nn;
 pub mod replay;
 pub mod rng;
 pub mod run;
+pub mod task;
 pub mod train;
 
 pub use error::{Error, Result};

@@ -6,7 +6,7 @@ use crate::error::Result;
 use crate::rng::SeededRng;
 
 /// What an evaluation measured.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EvalResult {
     /// Episodes run.
     pub episodes: u64,

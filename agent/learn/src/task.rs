@@ -1,0 +1,160 @@
+//! Ready-made training tasks, each a whole run configuration (the task's environment plus a
+//! [`TrainConfig`]) that `mujoban train` reads from a preset or a TOML file, saves into the
+//! run folder before step 0, and resumes from there.
+//!
+//! The tasks are the learning core's proofs (issue 10): continuous MPO on the 2-D point mass
+//! and discrete MPO on the abstract Sokoban env. The learned controller, planner and
+//! perception get their own tasks with their issues.
+
+use crate::env::{ActionSpace, BatchEnv, PointMass, PointMassConfig, SokobanBatch};
+use crate::error::{Error, Result};
+use crate::run::{RunDir, StopFlag, plot};
+use crate::train::{ContinuousLearner, Counters, DiscreteLearner, EvalResult, Learner, TrainConfig, Trainer, evaluate};
+use burn::prelude::Device;
+use mujoban_levels::{Difficulty, LevelSource, RewardConfig};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// The environment of a task.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Task {
+    /// Continuous MPO on the 2-D point mass reaching a goal.
+    PointMass {
+        /// The env (batch, episode length, goal radius, ...).
+        #[serde(default)]
+        env: PointMassConfig,
+    },
+    /// Discrete MPO on `SokobanEnv` (generated levels of one difficulty, 10x10x4 input).
+    Sokoban {
+        /// Difficulty of the generated levels (default 1, easy).
+        #[serde(default = "easy")]
+        difficulty: Difficulty,
+        /// Step limit of an episode (default 40).
+        #[serde(default = "forty")]
+        max_steps: u32,
+        /// Slots stepped together (default 16).
+        #[serde(default = "sixteen")]
+        batch: usize,
+    },
+}
+
+fn easy() -> Difficulty {
+    Difficulty::Easy
+}
+fn forty() -> u32 {
+    40
+}
+fn sixteen() -> usize {
+    16
+}
+
+/// A whole run: the task and the training settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskConfig {
+    /// What to train on.
+    pub task: Task,
+    /// How to train (every field has a documented default).
+    #[serde(default)]
+    pub train: TrainConfig,
+    /// Held-out evaluation episodes at the end (evaluation seeds, bit 63 set; default 256).
+    #[serde(default = "episodes")]
+    pub eval_episodes: u64,
+}
+
+fn episodes() -> u64 {
+    256
+}
+
+/// What a finished (or stopped) run reports.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TaskReport {
+    /// Counters at the end.
+    pub counters: Counters,
+    /// The greedy policy on held-out episodes before training (the initial networks).
+    pub before: EvalResult,
+    /// The same after training.
+    pub after: EvalResult,
+    /// The learning curves.
+    pub curves: PathBuf,
+}
+
+impl TaskConfig {
+    /// Parses a run configuration from TOML, with the offending field named on error.
+    pub fn from_toml(text: &str, source: impl Into<PathBuf>) -> Result<TaskConfig> {
+        toml::from_str(text).map_err(|e| Error::Parse {
+            path: source.into(),
+            reason: e.to_string(),
+        })
+    }
+}
+
+/// Runs the task of `config` in `run` (a new run, or with `resume` the continuation of the
+/// run saved there, whose own config is used) until its budget or `stop`, then evaluates the
+/// greedy policy on held-out seeds and plots the curves.
+pub fn train_task(config: &TaskConfig, run: RunDir, resume: bool, stop: &StopFlag) -> Result<TaskReport> {
+    let config = if resume {
+        run.load_config::<TaskConfig>()?
+    } else {
+        run.save_config(config)?;
+        config.clone()
+    };
+    let dev = Device::flex();
+    match &config.task {
+        Task::PointMass { env } => {
+            let make = || PointMass::new(*env);
+            let spec = make()?.spec();
+            let ActionSpace::Continuous { dim, low, high } = spec.action else {
+                unreachable!("the point mass is continuous")
+            };
+            let learner =
+                || ContinuousLearner::new(config.train.learner.clone(), spec.obs_dim, dim, (low, high), config.train.seed, &dev);
+            finish(&config, run, resume, stop, make, learner)
+        }
+        Task::Sokoban {
+            difficulty,
+            max_steps,
+            batch,
+        } => {
+            let make = || SokobanBatch::new(LevelSource::Generated(*difficulty), RewardConfig::default(), *max_steps, *batch);
+            let spec = make()?.spec();
+            let ActionSpace::Discrete(n) = spec.action else {
+                unreachable!("Sokoban is discrete")
+            };
+            let learner = || DiscreteLearner::new(config.train.learner.clone(), spec.obs_dim, n, config.train.seed, &dev);
+            finish(&config, run, resume, stop, make, learner)
+        }
+    }
+}
+
+fn finish<E: BatchEnv, L: Learner>(
+    config: &TaskConfig,
+    run: RunDir,
+    resume: bool,
+    stop: &StopFlag,
+    make_env: impl Fn() -> Result<E>,
+    make_learner: impl Fn() -> Result<L>,
+) -> Result<TaskReport> {
+    let untrained = make_learner()?.snapshot();
+    let mut trainer = if resume {
+        Trainer::resume(config.train.clone(), make_env()?, make_learner()?, run.clone())?
+    } else {
+        Trainer::new(config.train.clone(), make_env()?, make_learner()?, Some(run.clone()))?
+    };
+    let counters = trainer.run(u64::MAX, stop)?;
+    // The final state too, so the finished run's weights are on disk (a stop already wrote it).
+    if !stop.is_raised() {
+        trainer.checkpoint()?;
+    }
+    let mut eval_env = make_env()?;
+    let before = evaluate(&mut eval_env, &untrained, config.eval_episodes, 0)?;
+    let after = evaluate(&mut eval_env, trainer.policy(), config.eval_episodes, 0)?;
+    let curves = plot(&run)?;
+    Ok(TaskReport {
+        counters,
+        before,
+        after,
+        curves,
+    })
+}

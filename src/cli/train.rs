@@ -1,0 +1,101 @@
+//! `mujoban train`: a training run from a preset (shipped in `presets/`) or a TOML config, in a
+//! run folder (config saved before step 0, metrics, atomic checkpoints, curves), resumable
+//! with `--resume RUN_DIR`; Ctrl-C checkpoints and stops.
+
+use anyhow::{Context, Result, bail};
+use mujoban_learn::run::{RunDir, StopFlag};
+use mujoban_learn::task::{TaskConfig, train_task};
+use std::path::PathBuf;
+
+/// The presets shipped with the program, by name.
+pub const PRESETS: [(&str, &str); 2] = [
+    ("point-mass", include_str!("../../presets/point-mass.toml")),
+    ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
+];
+
+/// Arguments of `mujoban train`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The task preset (`point-mass`, `sokoban-easy`); the learned controller, planner and
+    /// perception get theirs with their issues.
+    #[arg(required_unless_present_any = ["config", "resume"])]
+    preset: Option<String>,
+    /// A run configuration in TOML instead of a preset (see `presets/*.toml`).
+    #[arg(long, conflicts_with = "preset")]
+    config: Option<PathBuf>,
+    /// The run folder to create (must not hold a run yet); keep it outside the repository.
+    #[arg(long, default_value = "runs/latest")]
+    run_dir: PathBuf,
+    /// Continue the run in this folder from its latest checkpoint, with its saved config.
+    #[arg(long, conflicts_with_all = ["preset", "config"])]
+    resume: Option<PathBuf>,
+}
+
+/// The configuration a preset name or a file gives.
+pub fn load_config(preset: Option<&str>, file: Option<&PathBuf>) -> Result<TaskConfig> {
+    if let Some(path) = file {
+        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        return Ok(TaskConfig::from_toml(&text, path)?);
+    }
+    let name = preset.unwrap_or("point-mass");
+    let Some((_, text)) = PRESETS.iter().find(|(n, _)| *n == name) else {
+        let names: Vec<&str> = PRESETS.iter().map(|(n, _)| *n).collect();
+        bail!("unknown preset {name:?}; available: {}", names.join(", "));
+    };
+    Ok(TaskConfig::from_toml(text, format!("presets/{name}.toml"))?)
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> Result<()> {
+    let stop = StopFlag::new();
+    let handler = stop.clone();
+    ctrlc::set_handler(move || handler.raise()).context("installing the Ctrl-C handler")?;
+    let (config, run, resume) = match &args.resume {
+        Some(dir) => {
+            let run = RunDir::open(dir)?;
+            (run.load_config::<TaskConfig>()?, run, true)
+        }
+        None => {
+            let config = load_config(args.preset.as_deref(), args.config.as_ref())?;
+            (config, RunDir::create(&args.run_dir)?, false)
+        }
+    };
+    println!("run folder: {}", run.root().display());
+    let report = train_task(&config, run.clone(), resume, &stop)?;
+    let c = report.counters;
+    if stop.is_raised() {
+        println!("stopped and checkpointed; continue with `mujoban train --resume {}`", run.root().display());
+    }
+    println!(
+        "{} env steps, {} learner steps, {} episodes, {:.1} s of training",
+        c.env_steps, c.learner_steps, c.episodes, c.wall_s
+    );
+    println!(
+        "held-out greedy policy ({} episodes, evaluation seeds): return {:.3} -> {:.3}, success {:.3} -> {:.3}",
+        report.after.episodes,
+        report.before.mean_return,
+        report.after.mean_return,
+        report.before.success_rate,
+        report.after.success_rate
+    );
+    println!("curves: {}", report.curves.display());
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mujoban_learn::task::Task;
+
+    #[test]
+    fn every_shipped_preset_parses_into_its_task() {
+        let pm = load_config(Some("point-mass"), None).unwrap();
+        assert!(matches!(pm.task, Task::PointMass { .. }));
+        assert_eq!((pm.train.env_steps, pm.train.seed), (64_000, 1));
+        let sk = load_config(Some("sokoban-easy"), None).unwrap();
+        assert!(matches!(sk.task, Task::Sokoban { max_steps: 40, batch: 16, .. }));
+        assert_eq!(sk.train.learner.hidden, vec![128, 128]);
+        let e = TaskConfig::from_toml("[task]\nkind = \"point-mass\"\nbogus = 1\n", "x.toml").unwrap_err();
+        assert!(e.to_string().contains("x.toml"), "{e}");
+    }
+}
