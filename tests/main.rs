@@ -2,6 +2,7 @@
 
 mod agent;
 mod cli;
+mod learn;
 mod levels;
 mod render;
 mod sim;

@@ -1,6 +1,6 @@
 //! Proof that the learners learn (issue 10, item 9), and that a resumed run equals an
 //! uninterrupted one. Each test is a tiny-budget training run on the CPU (`flex`) backend;
-//! run them in release: `cargo test --release -p mujoban-learn --test learning`.
+//! run them in release: `cargo test --release --test integration learn::`.
 //!
 //! Every figure printed is asserted. Evaluations use seeds with bit 63 set, which training
 //! never draws.
