@@ -1,0 +1,75 @@
+"""The instruction layer as an env option: one-hot instruction, controller rewards,
+completion and timeout."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import mujoban
+
+GRID = 10
+N, E, S, W, STAY = range(5)
+DELTAS = {N: (-1, 0), E: (0, 1), S: (1, 0), W: (0, -1)}
+
+
+def feasible_move(abstract_state):
+    """A move from the player's cell onto free floor (no wall, no box)."""
+    (r, c), = np.argwhere(abstract_state[..., 2] == 1)
+    for a, (dr, dc) in DELTAS.items():
+        cell = abstract_state[r + dr, c + dc]
+        if cell[0] == 0 and cell[3] == 0:
+            return a
+    raise AssertionError("no free neighbour")
+
+
+def test_observation_carries_a_one_hot_instruction():
+    env = mujoban.MujobanEnv(difficulty=3, instruction=True)
+    obs, info = env.reset(seed=4)
+    assert obs["instruction"].shape == (5,) and obs["instruction"].sum() == 1.0
+    assert obs["completed"].tolist() == [0.0]
+    assert "env_reward" in info and "instruction_timed_out" in info
+
+
+def test_stay_completes_with_the_completion_reward():
+    env = mujoban.MujobanEnv(difficulty=1, instruction=True, config={"spawn_yaw": 0.0})
+    env.reset(seed=0)
+    env.issue(STAY)
+    obs, reward, *_ , info = env.step(np.zeros(2, np.float32))
+    assert obs["completed"].tolist() == [1.0], "the walker spawns on its cell centre"
+    assert abs(reward - 4.0) < 0.05, reward
+    assert obs["instruction"].sum() == 1.0, "a next instruction was issued"
+
+
+def test_an_unexecuted_move_times_out_after_120_steps_with_minus_5():
+    env = mujoban.MujobanEnv(difficulty=5, instruction=True, time_limit=500)
+    _, info = env.reset(seed=2)
+    move = feasible_move(info["abstract_state"])
+    env.issue(move)
+    zero = np.zeros(2, np.float32)
+    for t in range(1, mujoban.INSTRUCTION_TIME_LIMIT + 1):
+        obs, reward, term, trunc, info = env.step(zero)
+        assert not (term or trunc)
+        if t < mujoban.INSTRUCTION_TIME_LIMIT:
+            assert not info["instruction_timed_out"] and obs["completed"][0] == 0.0, t
+    assert info["instruction_timed_out"]
+    assert abs(reward - -5.0) < 0.05, reward
+    assert info["env_reward"] == 0.0
+
+
+def test_driving_towards_the_target_cell_completes_the_move():
+    env = mujoban.MujobanEnv(difficulty=5, instruction=True, time_limit=500, config={"spawn_yaw": 0.0})
+    _, info = env.reset(seed=2)
+    move = feasible_move(info["abstract_state"])
+    env.issue(move)
+    heading = {N: np.pi / 2, E: 0.0, S: -np.pi / 2, W: np.pi}[move]
+    completed_at = None
+    for t in range(1, mujoban.INSTRUCTION_TIME_LIMIT + 1):
+        yaw = float(env._out["pose"][0, 2])
+        err = (heading - yaw + np.pi) % (2 * np.pi) - np.pi
+        action = np.array([0.6 if abs(err) < 0.3 else 0.0, np.clip(2.0 * err, -1, 1)], np.float32)
+        obs, reward, *_ = env.step(action)
+        if obs["completed"][0] == 1.0:
+            completed_at = t
+            break
+    assert completed_at is not None, "a scripted drive reaches the neighbouring cell centre"
+    assert reward > 3.9

@@ -1,0 +1,104 @@
+"""The vector env equals single envs slot by slot (auto-reset included), and follows
+Gymnasium's NEXT_STEP autoreset and copy conventions."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode
+
+import mujoban
+
+from conftest import assert_obs_equal, random_actions
+
+
+def compare_with_singles(kw, num_envs=4, steps=120, seed=7):
+    vec = mujoban.MujobanVectorEnv(num_envs, **kw)
+    singles = [mujoban.MujobanEnv(**kw) for _ in range(num_envs)]
+    obs, info = vec.reset(seed=seed)
+    for i, env in enumerate(singles):
+        o, inf = env.reset(options={"episode_seed": mujoban.episode_seed(seed, i)})
+        assert_obs_equal({k: v[i] for k, v in obs.items()}, o, f"reset slot {i}")
+        assert info["episode_seed"][i] == inf["episode_seed"]
+    pending_reset = [False] * num_envs
+    actions = random_actions(np.random.default_rng(3), vec.action_space.shape)
+    ends = 0
+    for t in range(steps):
+        a = next(actions)
+        obs, rew, term, trunc, info = vec.step(a)
+        for i, env in enumerate(singles):
+            where = f"step {t} slot {i}"
+            if pending_reset[i]:
+                o, inf = env.reset()
+                r, te, tr = 0.0, False, False
+                assert info["first"][i], where
+                pending_reset[i] = False
+            else:
+                o, r, te, tr, inf = env.step(a[i])
+                assert not info["first"][i], where
+            assert_obs_equal({k: v[i] for k, v in obs.items()}, o, where)
+            assert (rew[i], term[i], trunc[i]) == (np.float32(r), te, tr), where
+            np.testing.assert_array_equal(info["abstract_state"][i], inf["abstract_state"], where)
+            assert info["episode_seed"][i] == inf["episode_seed"], where
+            if te or tr:
+                pending_reset[i] = True
+                ends += 1
+    return ends
+
+
+def test_vector_equals_single_envs_across_autoresets():
+    ends = compare_with_singles({"difficulty": 3, "time_limit": 45, "privileged": True})
+    assert ends >= 8, f"every slot truncated at least twice in 120 steps, got {ends} ends"
+
+
+def test_vector_equals_single_envs_with_instructions():
+    ends = compare_with_singles({"difficulty": 2, "time_limit": 70, "instruction": True})
+    assert ends >= 4
+
+
+def test_vector_equals_single_envs_with_pixels(pixels_available):
+    compare_with_singles({"difficulty": 1, "time_limit": 15, "egocentric": 24}, num_envs=3, steps=20)
+
+
+def test_next_step_autoreset_contract():
+    vec = mujoban.MujobanVectorEnv(2, difficulty=1, time_limit=3)
+    assert vec.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    vec.reset(seed=0)
+    zero = np.zeros(vec.action_space.shape, np.float32)
+    for _ in range(2):
+        _, _, term, trunc, _ = vec.step(zero)
+        assert not trunc.any()
+    _, _, term, trunc, info = vec.step(zero)
+    assert trunc.all() and not term.any()
+    seeds = info["episode_seed"].copy()
+    _, rew, term, trunc, info = vec.step(np.ones_like(zero))
+    assert info["first"].all() and not term.any() and not trunc.any() and (rew == 0).all()
+    assert [mujoban.next_episode_seed(int(s)) for s in seeds] == info["episode_seed"].tolist()
+    assert info["_first"].all()
+
+
+def test_copy_false_returns_the_same_arrays_and_copy_true_fresh_ones():
+    shared = mujoban.MujobanVectorEnv(2, difficulty=1, copy=False)
+    o1, _ = shared.reset(seed=1)
+    a = np.zeros(shared.action_space.shape, np.float32)
+    o2, r2, *_ = shared.step(a)
+    o3, r3, *_ = shared.step(a)
+    assert o2["pose"] is o3["pose"] and r2 is r3
+    fresh = mujoban.MujobanVectorEnv(2, difficulty=1)
+    fresh.reset(seed=1)
+    p2 = fresh.step(a)[0]["pose"]
+    p3 = fresh.step(a)[0]["pose"]
+    assert p2 is not p3
+    np.testing.assert_array_equal(p3, o3["pose"])
+
+
+def test_seed_lists_are_refused_and_reset_continues_deterministically():
+    vec = mujoban.MujobanVectorEnv(2, difficulty=1)
+    with pytest.raises(mujoban.Error, match="per-slot seed lists"):
+        vec.reset(seed=[1, 2])
+    a, _ = mujoban.MujobanVectorEnv(2, difficulty=1).reset(seed=5)
+    vec.reset(seed=5)
+    b, _ = vec.reset()
+    c, _ = vec.reset(seed=mujoban.next_episode_seed(5))
+    assert_obs_equal(b, c)
+    assert not np.array_equal(a["pose"], b["pose"])
