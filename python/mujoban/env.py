@@ -144,7 +144,8 @@ class MujobanEnv(gym.Env):
         for k in ("solved", "diverged", "instruction_timed_out"):
             if k in info:
                 info[k] = bool(info[k])
-        info["episode_seed"] = int(info["episode_seed"])
+        # A numpy uint64 (not a Python int): Gymnasium's vector wrappers stack infos into arrays.
+        info["episode_seed"] = np.uint64(info["episode_seed"])
         info["num_boxes"] = int(info["num_boxes"])
         if "env_reward" in info:
             info["env_reward"] = float(info["env_reward"])

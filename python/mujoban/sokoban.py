@@ -65,7 +65,7 @@ class SokobanEnv(gym.Env):
             episode = _options.draw_seed(self.np_random)
         self._core.reset(episode)
         self._episode_seed = episode
-        return self._core.observation.copy(), {"episode_seed": episode}
+        return self._core.observation.copy(), {"episode_seed": np.uint64(episode)}
 
     def step(self, action):
         if isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer)):

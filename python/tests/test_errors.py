@@ -22,7 +22,7 @@ import mujoban
         ({"walker": "unicycle"}, r"walker must be one of"),
         ({"level_file": "/nonexistent/levels.txt"}, r"/nonexistent/levels\.txt"),
         ({"levels": "#####\n#@$x#\n#####"}, r"unknown character 'x' at line 2, column 4"),
-        ({"levels": "#####\n#@ .#\n#####"}, r"invalid level"),
+        ({"levels": "#####\n#@ .#\n#####"}, r"level starting at line 1: the level has 0 boxes but 1 targets"),
         ({"levels": "#" * 12 + "\n#@$.       #\n" + "#" * 12}, r"cannot pad to 10x10"),
         ({"difficulty": 2, "levels": "#"}, r"at most one level source"),
         ({"egocentric": 0}, r"egocentric = 0: sizes must be positive"),

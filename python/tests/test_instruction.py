@@ -13,13 +13,25 @@ DELTAS = {N: (-1, 0), E: (0, 1), S: (1, 0), W: (0, -1)}
 
 
 def feasible_move(abstract_state):
-    """A move from the player's cell onto free floor (no wall, no box)."""
+    """A move from the player's cell onto free floor (no wall, no box), or None."""
     (r, c), = np.argwhere(abstract_state[..., 2] == 1)
     for a, (dr, dc) in DELTAS.items():
         cell = abstract_state[r + dr, c + dc]
         if cell[0] == 0 and cell[3] == 0:
             return a
-    raise AssertionError("no free neighbour")
+    return None
+
+
+def env_with_a_free_move(**kwargs):
+    """An instruction env reset on the first seed whose start cell has a free neighbour, and
+    that move."""
+    env = mujoban.MujobanEnv(difficulty=5, instruction=True, time_limit=500, **kwargs)
+    for seed in range(50):
+        _, info = env.reset(seed=seed)
+        move = feasible_move(info["abstract_state"])
+        if move is not None:
+            return env, move
+    raise AssertionError("no seed in 0..50 starts next to free floor")
 
 
 def test_observation_carries_a_one_hot_instruction():
@@ -41,9 +53,7 @@ def test_stay_completes_with_the_completion_reward():
 
 
 def test_an_unexecuted_move_times_out_after_120_steps_with_minus_5():
-    env = mujoban.MujobanEnv(difficulty=5, instruction=True, time_limit=500)
-    _, info = env.reset(seed=2)
-    move = feasible_move(info["abstract_state"])
+    env, move = env_with_a_free_move()
     env.issue(move)
     zero = np.zeros(2, np.float32)
     for t in range(1, mujoban.INSTRUCTION_TIME_LIMIT + 1):
@@ -56,20 +66,18 @@ def test_an_unexecuted_move_times_out_after_120_steps_with_minus_5():
     assert info["env_reward"] == 0.0
 
 
-def test_driving_towards_the_target_cell_completes_the_move():
-    env = mujoban.MujobanEnv(difficulty=5, instruction=True, time_limit=500, config={"spawn_yaw": 0.0})
-    _, info = env.reset(seed=2)
-    move = feasible_move(info["abstract_state"])
-    env.issue(move)
+def test_rolling_onto_the_target_cell_completes_the_move():
+    _, move = env_with_a_free_move()
     heading = {N: np.pi / 2, E: 0.0, S: -np.pi / 2, W: np.pi}[move]
+    # Spawn facing the move (the level depends on the seed only), then roll forward (u < 0).
+    env, again = env_with_a_free_move(config={"spawn_yaw": heading})
+    assert again == move
+    env.issue(move)
     completed_at = None
     for t in range(1, mujoban.INSTRUCTION_TIME_LIMIT + 1):
-        yaw = float(env._out["pose"][0, 2])
-        err = (heading - yaw + np.pi) % (2 * np.pi) - np.pi
-        action = np.array([0.6 if abs(err) < 0.3 else 0.0, np.clip(2.0 * err, -1, 1)], np.float32)
-        obs, reward, *_ = env.step(action)
+        obs, reward, *_ = env.step(np.array([-0.5, 0.0], np.float32))
         if obs["completed"][0] == 1.0:
             completed_at = t
             break
-    assert completed_at is not None, "a scripted drive reaches the neighbouring cell centre"
-    assert reward > 3.9
+    assert completed_at is not None, "rolling straight ahead reaches the neighbouring cell centre"
+    assert reward > 3.9, reward
