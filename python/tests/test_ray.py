@@ -4,6 +4,9 @@ RLlib and torch are not installed)."""
 from __future__ import annotations
 
 import importlib.util
+import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -38,15 +41,14 @@ def test_vector_envs_as_ray_actors_collect_rollouts(ray):
         assert roll["truncated"].sum() >= 4 * 2
 
 
-def test_rllib_ppo_trains_one_iteration_on_the_instruction_env(ray):
+def test_rllib_ppo_trains_one_iteration_on_the_instruction_env():
+    """Runs the example script in a fresh process: torch imports triton, which bundles its own
+    LLVM and crashes a process that has already loaded Mesa lavapipe's (the pixel tests)."""
     pytest.importorskip("ray.rllib", reason="RLlib is optional: pip install 'ray[rllib]' torch")
     pytest.importorskip("torch", reason="RLlib needs torch: pip install torch")
-    ex = load("rllib_ppo")
-    algo = ex.build(env_runners=1, batch=256, difficulty=1, time_limit=100)
-    try:
-        result = algo.train()
-    finally:
-        algo.stop()
-    sampled = result["env_runners"]["num_env_steps_sampled_lifetime"]
-    assert sampled >= 256, result["env_runners"]
-    assert np.isfinite(result["learners"]["default_policy"]["total_loss"])
+    cmd = [sys.executable, str(EXAMPLES / "rllib_ppo.py"), "--iterations", "1", "--batch", "256", "--time-limit", "100"]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    m = re.search(r"iteration 1: env steps ([\d.]+), episode return mean (\S+)", done.stdout)
+    assert m, done.stdout[-3000:]
+    assert float(m.group(1)) >= 256
