@@ -31,7 +31,7 @@ def rust_figure(bench: str) -> str:
         return "n/a"
     for line in BENCHMARKS.read_text().splitlines():
         if line.startswith(f"| `{bench}`"):
-            m = re.search(r"\|\s*\**([\d,.]+)\**\s*(?:env steps/s|frames/s)?\s*\|", line[len(bench) + 4 :])
+            m = re.search(r"\|\s*\**([\d,.]+)\s*(?:env steps/s|frames/s)?\**\s*\|", line[len(bench) + 4 :])
             if m:
                 return m.group(1)
     return "n/a"
@@ -74,7 +74,7 @@ def time_single(env, seconds: float) -> float:
             return steps / elapsed
 
 
-def original_row(seconds: float) -> str:
+def original_row() -> str:
     try:
         from physics_planning_games import mujoban as _  # noqa: F401
     except ImportError:
@@ -110,7 +110,7 @@ def main() -> None:
     print("|---|---|---|---|")
     for name, bench, run in rows:
         print(f"| {name} | {run():,.0f} | `{bench}` | {rust_figure(bench)} |", flush=True)
-    print(f"| original (dm_control Mujoban) | {original_row(s)} | | ~60 (BENCHMARKS.md) |")
+    print(f"| original (dm_control Mujoban) | {original_row()} | | ~60 (BENCHMARKS.md) |")
     print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 

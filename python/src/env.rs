@@ -93,8 +93,7 @@ impl Env {
                     .map_err(errors::render),
             }
         })?;
-        self.publish(py, &info);
-        Ok(())
+        self.publish(py, &info)
     }
 
     /// One control step with `action` (float32, `[action_dim]`, clamped to [-1, 1]).
@@ -106,8 +105,7 @@ impl Env {
                 Inner::Pixels(p) => p.step(action).map(|t| info_of(&t)).map_err(errors::render),
             }
         })?;
-        self.publish(py, &info);
-        Ok(())
+        self.publish(py, &info)
     }
 
     /// Issues instruction `index` (0 N, 1 E, 2 S, 3 W, 4 stay) now (instruction layer only).
@@ -120,8 +118,7 @@ impl Env {
         layer
             .issue(0, get(&mut self.inner).env(), instruction)
             .map_err(errors::error)?;
-        self.outputs.write_instruction(py, Some(layer));
-        Ok(())
+        self.outputs.write_instruction(py, Some(layer))
     }
 
     /// The current level in Sokoban text (padded to 10x10), or `None` before the first reset.
@@ -132,7 +129,7 @@ impl Env {
 
 impl Env {
     /// Updates the instruction layer and writes every output array after a reset or step.
-    fn publish(&mut self, py: Python<'_>, info: &StepInfo) {
+    fn publish(&mut self, py: Python<'_>, info: &StepInfo) -> PyResult<()> {
         let inner: &Inner = get(&mut self.inner);
         let env = inner.env();
         env.observe(&mut self.obs);
@@ -151,7 +148,7 @@ impl Env {
             ego,
             top,
             self.instruction.as_ref(),
-        );
+        )
     }
 }
 

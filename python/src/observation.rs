@@ -22,6 +22,7 @@
 //! With the instruction layer, `reward` is the controller's reward and `env_reward` the
 //! environment's; without it both are the environment's.
 
+use crate::errors;
 use crate::instruction::InstructionLayer;
 use mujoban_sim::{Env, MAX_BOXES, Observation, PROPRIO_LEN, StepInfo, StepType, VecBuffers};
 use numpy::{Element, PyArray, PyArrayDyn, PyArrayMethods};
@@ -60,10 +61,17 @@ fn zeros<T: Element>(py: Python<'_>, shape: &[usize]) -> Array<T> {
     PyArray::<T, _>::zeros(py, shape, false).unbind()
 }
 
-/// Runs `f` on the array's data as a mutable slice (the arrays are ours, C-contiguous).
-fn with<T: Element, R>(py: Python<'_>, a: &Array<T>, f: impl FnOnce(&mut [T]) -> R) -> R {
-    let mut rw = a.bind(py).readwrite();
-    f(rw.as_slice_mut().expect("output arrays are contiguous"))
+/// Runs `f` on the array's data as a mutable slice. The arrays are ours and C-contiguous; the
+/// one way Python can make this fail is marking one read-only (`flags.writeable = False`).
+fn with<T: Element, R>(py: Python<'_>, a: &Array<T>, f: impl FnOnce(&mut [T]) -> R) -> PyResult<R> {
+    let mut rw = a
+        .bind(py)
+        .try_readwrite()
+        .map_err(|e| errors::error(format!("output array not writable: {e}")))?;
+    let slice = rw
+        .as_slice_mut()
+        .map_err(|e| errors::error(format!("output array: {e}")))?;
+    Ok(f(slice))
 }
 
 impl Outputs {
@@ -141,7 +149,7 @@ impl Outputs {
         egocentric: Option<&[u8]>,
         top_down: Option<&[u8]>,
         instruction: Option<&InstructionLayer>,
-    ) {
+    ) -> PyResult<()> {
         self.write_infos(py, buffers.rewards.len(), |i| StepInfo {
             step_type: step_type(buffers.step_types[i]),
             reward: buffers.rewards[i],
@@ -149,24 +157,24 @@ impl Outputs {
             solved: buffers.solved[i] != 0,
             truncated: buffers.truncated[i] != 0,
             diverged: buffers.diverged[i] != 0,
-        });
-        with(py, &self.proprio, |d| d.copy_from_slice(&buffers.proprio));
-        with(py, &self.pose, |d| d.copy_from_slice(&buffers.pose));
+        })?;
+        with(py, &self.proprio, |d| d.copy_from_slice(&buffers.proprio))?;
+        with(py, &self.pose, |d| d.copy_from_slice(&buffers.pose))?;
         with(py, &self.walker_velocity, |d| {
             d.copy_from_slice(&buffers.walker_velocity)
-        });
+        })?;
         with(py, &self.abstract_state, |d| {
             d.copy_from_slice(&buffers.abstract_state)
-        });
-        with(py, &self.box_poses, |d| d.copy_from_slice(&buffers.box_poses));
-        with(py, &self.num_boxes, |d| d.copy_from_slice(&buffers.num_boxes));
+        })?;
+        with(py, &self.box_poses, |d| d.copy_from_slice(&buffers.box_poses))?;
+        with(py, &self.num_boxes, |d| d.copy_from_slice(&buffers.num_boxes))?;
         with(py, &self.episode_seed, |d| {
             for (s, env) in d.iter_mut().zip(envs) {
                 *s = env.episode_seed().unwrap_or(0);
             }
-        });
-        self.write_pixels(py, egocentric, top_down);
-        self.write_instruction(py, instruction);
+        })?;
+        self.write_pixels(py, egocentric, top_down)?;
+        self.write_instruction(py, instruction)
     }
 
     /// Writes a single environment's outputs into slot 0.
@@ -180,55 +188,61 @@ impl Outputs {
         egocentric: Option<&[u8]>,
         top_down: Option<&[u8]>,
         instruction: Option<&InstructionLayer>,
-    ) {
-        self.write_infos(py, 1, |_| *info);
-        with(py, &self.proprio, |d| d.copy_from_slice(&obs.proprio));
-        with(py, &self.pose, |d| d.copy_from_slice(&obs.pose));
+    ) -> PyResult<()> {
+        self.write_infos(py, 1, |_| *info)?;
+        with(py, &self.proprio, |d| d.copy_from_slice(&obs.proprio))?;
+        with(py, &self.pose, |d| d.copy_from_slice(&obs.pose))?;
         with(py, &self.walker_velocity, |d| {
             d.copy_from_slice(&obs.walker_velocity)
-        });
+        })?;
         with(py, &self.abstract_state, |d| {
             d.copy_from_slice(&obs.abstract_state)
-        });
+        })?;
         with(py, &self.box_poses, |d| {
             d.fill(0.0);
             for (dst, p) in d.chunks_mut(3).zip(&obs.box_poses) {
                 dst.copy_from_slice(p);
             }
-        });
+        })?;
         with(py, &self.num_boxes, |d| {
             d[0] = obs.box_poses.len().min(u8::MAX as usize) as u8
-        });
-        with(py, &self.episode_seed, |d| d[0] = episode_seed);
-        self.write_pixels(py, egocentric, top_down);
-        self.write_instruction(py, instruction);
+        })?;
+        with(py, &self.episode_seed, |d| d[0] = episode_seed)?;
+        self.write_pixels(py, egocentric, top_down)?;
+        self.write_instruction(py, instruction)
     }
 
     /// Writes the step results of slots `0..n`, one array borrow per field.
-    fn write_infos(&self, py: Python<'_>, n: usize, info: impl Fn(usize) -> StepInfo) {
+    fn write_infos(&self, py: Python<'_>, n: usize, info: impl Fn(usize) -> StepInfo) -> PyResult<()> {
         let last = |i: usize| info(i).step_type == StepType::Last;
-        fill(py, &self.reward, n, |i| info(i).reward);
-        fill(py, &self.env_reward, n, |i| info(i).reward);
-        fill(py, &self.terminated, n, |i| last(i) && info(i).discount == 0.0);
-        fill(py, &self.truncated, n, |i| last(i) && info(i).truncated);
-        fill(py, &self.solved, n, |i| info(i).solved);
-        fill(py, &self.diverged, n, |i| info(i).diverged);
-        fill(py, &self.first, n, |i| info(i).step_type == StepType::First);
+        fill(py, &self.reward, n, |i| info(i).reward)?;
+        fill(py, &self.env_reward, n, |i| info(i).reward)?;
+        fill(py, &self.terminated, n, |i| last(i) && info(i).discount == 0.0)?;
+        fill(py, &self.truncated, n, |i| last(i) && info(i).truncated)?;
+        fill(py, &self.solved, n, |i| info(i).solved)?;
+        fill(py, &self.diverged, n, |i| info(i).diverged)?;
+        fill(py, &self.first, n, |i| info(i).step_type == StepType::First)
     }
 
-    fn write_pixels(&self, py: Python<'_>, egocentric: Option<&[u8]>, top_down: Option<&[u8]>) {
+    fn write_pixels(
+        &self,
+        py: Python<'_>,
+        egocentric: Option<&[u8]>,
+        top_down: Option<&[u8]>,
+    ) -> PyResult<()> {
         if let (Some(a), Some(src)) = (&self.egocentric, egocentric) {
-            with(py, a, |d| d.copy_from_slice(src));
+            with(py, a, |d| d.copy_from_slice(src))?;
         }
         if let (Some(a), Some(src)) = (&self.top_down, top_down) {
-            with(py, a, |d| d.copy_from_slice(src));
+            with(py, a, |d| d.copy_from_slice(src))?;
         }
+        Ok(())
     }
 
     /// Writes the instruction layer's arrays (and its reward into `reward`).
-    pub fn write_instruction(&self, py: Python<'_>, layer: Option<&InstructionLayer>) {
+    pub fn write_instruction(&self, py: Python<'_>, layer: Option<&InstructionLayer>) -> PyResult<()> {
         let (Some((one_hot, completed, timed_out)), Some(layer)) = (&self.instruction, layer) else {
-            return;
+            return Ok(());
         };
         let n = mujoban_levels::Action::COUNT;
         with(py, one_hot, |d| {
@@ -236,32 +250,32 @@ impl Outputs {
             for (row, slot) in d.chunks_mut(n).zip(layer.slots()) {
                 row[slot.instruction().index()] = 1.0;
             }
-        });
+        })?;
         with(py, completed, |d| {
             for (x, slot) in d.iter_mut().zip(layer.slots()) {
                 *x = slot.completed() as u8 as f32;
             }
-        });
+        })?;
         with(py, timed_out, |d| {
             for (x, slot) in d.iter_mut().zip(layer.slots()) {
                 *x = slot.timed_out();
             }
-        });
+        })?;
         with(py, &self.reward, |d| {
             for (x, slot) in d.iter_mut().zip(layer.slots()) {
                 *x = slot.reward();
             }
-        });
+        })
     }
 }
 
 /// Sets element `i` of a `[B]` array to `value(i)` for `i < n`.
-fn fill<T: Element>(py: Python<'_>, a: &Array<T>, n: usize, value: impl Fn(usize) -> T) {
+fn fill<T: Element>(py: Python<'_>, a: &Array<T>, n: usize, value: impl Fn(usize) -> T) -> PyResult<()> {
     with(py, a, |d| {
         for (i, x) in d.iter_mut().take(n).enumerate() {
             *x = value(i);
         }
-    });
+    })
 }
 
 fn step_type(code: u8) -> StepType {

@@ -109,8 +109,7 @@ impl VecEnv {
                 Inner::Pixels(p) => p.reset(seed).map(drop).map_err(errors::render),
             }
         })?;
-        self.publish(py);
-        Ok(())
+        self.publish(py)
     }
 
     /// Steps every slot; `actions` is float32 `[B, action_dim]` (or flat), C-contiguous.
@@ -122,8 +121,7 @@ impl VecEnv {
                 Inner::Pixels(p) => p.step(actions).map(drop).map_err(errors::render),
             }
         })?;
-        self.publish(py);
-        Ok(())
+        self.publish(py)
     }
 
     /// Issues instruction `index` (0 N, 1 E, 2 S, 3 W, 4 stay) to slot `slot` now.
@@ -138,8 +136,7 @@ impl VecEnv {
             .as_mut()
             .ok_or_else(|| errors::error("the environment has no instruction layer"))?;
         layer.issue(slot, env, instruction).map_err(errors::error)?;
-        self.outputs.write_instruction(py, Some(layer));
-        Ok(())
+        self.outputs.write_instruction(py, Some(layer))
     }
 
     /// Slot `slot`'s current level in Sokoban text (padded to 10x10), or `None` before reset.
@@ -151,7 +148,7 @@ impl VecEnv {
 
 impl VecEnv {
     /// Updates the instruction layer and writes every output array after a reset or step.
-    fn publish(&mut self, py: Python<'_>) {
+    fn publish(&mut self, py: Python<'_>) -> PyResult<()> {
         let inner: &Inner = get(&mut self.inner);
         let vec = inner.vec();
         let buffers = vec.buffers();
@@ -165,7 +162,7 @@ impl VecEnv {
             Inner::Pixels(p) => (Some(p.egocentric()), p.top_down()),
         };
         self.outputs
-            .write_batch(py, buffers, vec.envs(), ego, top, self.instruction.as_ref());
+            .write_batch(py, buffers, vec.envs(), ego, top, self.instruction.as_ref())
     }
 }
 

@@ -101,3 +101,13 @@ def test_bad_levels_api_arguments():
         soko.step(5)
     with pytest.raises(mujoban.Error, match="integer 0-4"):
         soko.step(1.5)
+
+
+def test_read_only_output_arrays_raise_instead_of_crashing():
+    vec = mujoban.MujobanVectorEnv(2, difficulty=1, copy=False)
+    obs, _ = vec.reset(seed=0)
+    obs["pose"].flags.writeable = False
+    with pytest.raises(mujoban.Error, match="output array not writable"):
+        vec.step(np.zeros((2, 2), np.float32))
+    obs["pose"].flags.writeable = True
+    vec.step(np.zeros((2, 2), np.float32))

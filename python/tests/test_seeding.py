@@ -60,16 +60,13 @@ def test_constructor_seed_and_episode_seed_option():
     assert info_next["episode_seed"] == mujoban.next_episode_seed(info_a["episode_seed"])
 
 
-def test_unseeded_resets_draw_training_seeds():
-    env = mujoban.MujobanEnv(difficulty=1)
+def test_unseeded_resets_draw_distinct_training_seeds():
     seeds = set()
     for _ in range(5):
-        env2 = mujoban.MujobanEnv(difficulty=1)
-        _, info = env2.reset()
-        seeds.add(info["episode_seed"])
+        _, info = mujoban.MujobanEnv(difficulty=1).reset()
+        seeds.add(int(info["episode_seed"]))
         assert info["episode_seed"] < 2**63, "training seeds never have bit 63 set"
     assert len(seeds) == 5
-    env.reset(seed=0)
 
 
 def test_abstract_env_seeding_and_level_match():
