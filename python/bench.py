@@ -59,6 +59,23 @@ def time_vector(env, seconds: float) -> float:
             return steps * env.num_envs / elapsed
 
 
+def time_core(num_envs: int, seconds: float) -> float:
+    """The native ``_core.VecEnv`` without the Gymnasium wrapper (binding cost only)."""
+    from mujoban import _core, _options
+
+    core = _core.VecEnv(_options.env_config_json(difficulty=5), num_envs, None, None, False, True)
+    core.reset(0)
+    gen = actions(np.random.default_rng(0), (num_envs, core.action_dim))
+    steps, start = 0, time.perf_counter()
+    while True:
+        for _ in range(10):
+            core.step(next(gen))
+        steps += 10
+        elapsed = time.perf_counter() - start
+        if elapsed >= seconds:
+            return steps * num_envs / elapsed
+
+
 def time_single(env, seconds: float) -> float:
     env.reset(seed=0)
     gen = actions(np.random.default_rng(0), env.action_space.shape)
@@ -93,6 +110,8 @@ def main() -> None:
          lambda: time_single(mujoban.MujobanEnv(difficulty=5), s)),
         ("MujobanVectorEnv 16, physics only (observations=False)", "sim/vec_env_2_threads",
          lambda: time_vector(mujoban.MujobanVectorEnv(16, difficulty=5, observations=False, copy=False), s)),
+        ("_core.VecEnv 16, observations (no Gymnasium wrapper)", "sim/vec_env_2_threads_obs",
+         lambda: time_core(16, s)),
         ("MujobanVectorEnv 16, observations, copy=False", "sim/vec_env_2_threads_obs",
          lambda: time_vector(mujoban.MujobanVectorEnv(16, difficulty=5, copy=False), s)),
         ("MujobanVectorEnv 16, observations, copy=True (default)", "sim/vec_env_2_threads_obs",

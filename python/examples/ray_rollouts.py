@@ -9,11 +9,17 @@ On a cluster: start Ray on every machine (``ray start --head`` on one,
 ``ray start --address=HEAD:6379`` on the others, each with ``pip install ./python``), then
 run this script on any of them with ``--address auto`` (or set ``RAY_ADDRESS``). The actor
 count defaults to the cluster's CPU count, so the same command uses every machine.
+
+Ray runs its workers at nice 15 (its ``worker_niceness`` default): on a machine shared with
+other work they then get a fraction of a core (measured here: 709 instead of 4,076 env
+steps/s per actor at a load of 8 on 2 cores). A Ray started by this script uses nice 0; for a
+cluster, export ``RAY_worker_niceness=0`` before ``ray start``.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -30,6 +36,10 @@ class RolloutWorker:
         self.env = mujoban.MujobanVectorEnv(num_envs, **env_kwargs)
         self.obs, _ = self.env.reset(seed=seed)
         self.rng = np.random.default_rng(seed)
+
+    def ready(self) -> int:
+        """Returns the slot count once the constructor has run (to time rollouts alone)."""
+        return self.env.num_envs
 
     def rollout(self, steps: int) -> dict:
         """``steps`` vector steps of a random policy: observations, actions, rewards and flags
@@ -57,12 +67,15 @@ class RolloutWorker:
 def run(address: str | None, workers: int | None, num_envs: int, steps: int, seed: int, env_kwargs: dict) -> dict:
     """Starts or joins Ray, runs one rollout per actor and returns the totals."""
     if not ray.is_initialized():
+        if address is None:
+            os.environ.setdefault("RAY_worker_niceness", "0")
         ray.init(address=address, include_dashboard=False, log_to_driver=False)
     if workers is None:
         workers = max(1, int(ray.cluster_resources().get("CPU", 1)))
     actors = [
         RolloutWorker.remote(num_envs, mujoban.episode_seed(seed, k), env_kwargs) for k in range(workers)
     ]
+    ray.get([w.ready.remote() for w in actors])
     start = time.perf_counter()
     results = ray.get([w.rollout.remote(steps) for w in actors])
     wall = time.perf_counter() - start
@@ -92,7 +105,7 @@ def main() -> None:
     r = run(args.address, args.workers, args.num_envs, args.steps, args.seed, {"difficulty": args.difficulty})
     print(
         f"{r['workers']} actors x {args.num_envs} envs: {r['env_steps']} env steps in {r['wall_s']:.2f} s "
-        f"({r['steps_per_s']:.0f} steps/s with actor start-up excluded), {r['episodes_ended']} episodes ended"
+        f"({r['steps_per_s']:.0f} steps/s, actor start-up excluded), {r['episodes_ended']} episodes ended"
     )
 
 

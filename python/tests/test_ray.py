@@ -4,6 +4,7 @@ RLlib and torch are not installed)."""
 from __future__ import annotations
 
 import importlib.util
+import os
 import re
 import subprocess
 import sys
@@ -25,6 +26,7 @@ def load(name: str):
 @pytest.fixture(scope="module")
 def ray():
     ray = pytest.importorskip("ray", reason="Ray is optional: pip install ray")
+    os.environ.setdefault("RAY_worker_niceness", "0")
     ray.init(include_dashboard=False, log_to_driver=False, num_cpus=2)
     yield ray
     ray.shutdown()
