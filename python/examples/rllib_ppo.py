@@ -17,6 +17,7 @@ CPUs you want sampling.
 from __future__ import annotations
 
 import argparse
+import os
 
 import gymnasium as gym
 import ray
@@ -60,6 +61,9 @@ def main() -> None:
     p.add_argument("--difficulty", type=int, default=1)
     p.add_argument("--time-limit", type=int, default=300)
     args = p.parse_args()
+    if args.address is None:
+        # Ray's workers default to nice 15, which starves them on a machine shared with other work.
+        os.environ.setdefault("RAY_worker_niceness", "0")
     ray.init(address=args.address, include_dashboard=False, log_to_driver=False)
     algo = build(args.env_runners, args.batch, args.difficulty, args.time_limit)
     for i in range(args.iterations):
