@@ -102,3 +102,29 @@ def test_seed_lists_are_refused_and_reset_continues_deterministically():
     c, _ = vec.reset(seed=mujoban.next_episode_seed(5))
     assert_obs_equal(b, c)
     assert not np.array_equal(a["pose"], b["pose"])
+
+
+def test_vector_envs_step_concurrently_from_python_threads():
+    """Stepping releases the GIL; two envs stepped from two threads at once give exactly the
+    trajectories they give one after the other."""
+    import threading
+
+    def run(seed, out):
+        vec = mujoban.MujobanVectorEnv(4, difficulty=2, time_limit=30)
+        vec.reset(seed=seed)
+        gen = random_actions(np.random.default_rng(seed), vec.action_space.shape)
+        out.extend(vec.step(next(gen))[0]["pose"] for _ in range(80))
+
+    sequential = {s: [] for s in (1, 2)}
+    for s in sequential:
+        run(s, sequential[s])
+    threaded = {s: [] for s in (1, 2)}
+    threads = [threading.Thread(target=run, args=(s, threaded[s])) for s in threaded]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for s in (1, 2):
+        assert len(threaded[s]) == 80
+        np.testing.assert_array_equal(np.stack(threaded[s]), np.stack(sequential[s]))
+    assert not np.array_equal(sequential[1][-1], sequential[2][-1])
