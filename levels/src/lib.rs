@@ -7,6 +7,11 @@
 //! [`Grid`]; [`SokobanEnv`] wraps that as a fast abstract environment with the reward of the
 //! physical world; [`solve`] finds a push-optimal solution.
 //!
+//! Definitions every other crate shares live here, once: the abstract action space
+//! ([`Action`], index order N, E, S, W, stay: the planner's instructions and every network
+//! head) and the abstract-state encoding ([`encoding`]: the 10x10x4 array, its channel order
+//! [`Channel`], one encoder and one decoder).
+//!
 //! This crate knows nothing of physics, pixels or tensors.
 
 pub mod bits;
@@ -15,6 +20,7 @@ pub mod deadlock;
 pub mod difficulty;
 pub mod direction;
 pub mod distance;
+pub mod encoding;
 pub mod env;
 pub mod error;
 pub mod generator;
@@ -29,6 +35,7 @@ pub use bits::{Bits, MAX_CELLS};
 pub use collection::{BOXOBAN_DIR_VAR, Collection};
 pub use difficulty::Difficulty;
 pub use direction::{Action, Direction};
+pub use encoding::{ABSTRACT_LEN, AbstractView, CHANNELS, Channel};
 pub use env::{LevelSource, SokobanEnv, SokobanEnvConfig};
 pub use error::{Error, InvalidLevel, Result};
 pub use generator::{GeneratorConfig, generate, generate_with};

@@ -17,7 +17,7 @@ fn roll(
         pegs,
         spawn_yaw: Some(yaw),
         physics: p,
-        time_limit: 10000,
+        time_limit: mujoban_sim::TimeLimit::from_steps(10_000).unwrap(),
         ..EnvConfig::default()
     };
     let mut env = Env::new(cfg).unwrap();
@@ -56,7 +56,7 @@ fn main() {
             substep: sub,
             solver_iterations: it,
             pgs_iterations: pgs,
-            sleeping: true,
+            ..PhysicsConfig::default()
         };
         let t0 = std::time::Instant::now();
         let (f, _) = roll(OPEN, false, 0.0, 30, p, |_| [-1.0, 0.0]);
