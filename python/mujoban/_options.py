@@ -47,7 +47,8 @@ def level_source(
     d = 5 if difficulty is None else difficulty
     if isinstance(d, bool) or not isinstance(d, (int, np.integer)):
         raise _core.Error(f"difficulty must be an integer 1-5, got {d!r}")
-    return {"Generated": {"difficulty": int(d)}}
+    # The config names a difficulty by its Rust name ("Easy" ... "Hard"); Rust maps the number.
+    return {"Generated": {"difficulty": _core.difficulty_name(int(d))}}
 
 
 def env_config_json(

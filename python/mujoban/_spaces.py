@@ -19,7 +19,7 @@ _ALWAYS = ("proprio", "pose")
 _PRIVILEGED = ("abstract_state", "box_poses", "walker_velocity")
 # Output arrays reported in `info`.
 _INFO = ("abstract_state", "box_poses", "num_boxes", "walker_velocity", "solved", "diverged", "episode_seed")
-_INSTRUCTION_INFO = ("env_reward", "instruction_timed_out")
+_INSTRUCTION_INFO = ("env_reward", "instruction_discount", "instruction_timed_out")
 
 
 def observation_keys(egocentric, top_down, instruction: bool, privileged: bool) -> tuple[str, ...]:

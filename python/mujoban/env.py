@@ -30,10 +30,13 @@ class MujobanEnv(gym.Env):
     episode seed (as the vector env's auto-reset does); ``reset(options={"episode_seed": e})``
     plays raw episode seed ``e`` (slot ``i`` of a vector env is ``episode_seed(s, i)``).
 
-    Instruction layer (``instruction=True``): the reward is the controller reward of AGENT.md
-    (+4 on completing the current instruction, -5 when it times out after 120 steps, a small
-    penalty for moving backwards); the environment's reward is in ``info["env_reward"]``. A
-    new instruction is drawn after each completion or timeout; ``issue(i)`` sets one.
+    Instruction layer (``instruction=True``, the Rust ``sim::instruction::InstructionEnv``): the
+    reward is the controller reward of AGENT.md (+4 on completing the current instruction, -5
+    when it times out after 120 steps, a small penalty for moving backwards); the
+    environment's reward is in ``info["env_reward"]``, the controller's discount (0 where an
+    instruction ended by completion or timeout) in ``info["instruction_discount"]``. A new
+    instruction is drawn after each completion or timeout (the episode goes on);
+    ``issue(i)`` sets one, ending the current one.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
@@ -76,7 +79,8 @@ class MujobanEnv(gym.Env):
             time_limit=time_limit,
             config=config,
         )
-        self._core = _core.Env(config_json, ego, top, bool(instruction))
+        # One slot of the Rust batched env (the same code path as MujobanVectorEnv).
+        self._core = _core.VecEnv(config_json, 1, ego, top, bool(instruction))
         self._out = self._core.outputs()
         self._keys = _spaces.observation_keys(ego, top if self._top_in_obs else None, instruction, privileged)
         self._info_keys = _spaces.info_keys(instruction)
@@ -101,7 +105,7 @@ class MujobanEnv(gym.Env):
             episode = _core.episode_seed(self._default_seed, 0)
         else:
             episode = _options.draw_seed(self.np_random)
-        self._core.reset(episode)
+        self._core.reset_with_seeds([episode])
         self._episode_seed = episode
         return self._observation(), self._info()
 
@@ -122,11 +126,11 @@ class MujobanEnv(gym.Env):
     def issue(self, instruction: int) -> None:
         """Issues instruction ``instruction`` (0 N, 1 E, 2 S, 3 W, 4 stay) from the current
         state (instruction layer only)."""
-        self._core.issue(int(instruction))
+        self._core.issue(0, int(instruction))
 
     def level(self) -> str | None:
         """The current level in Sokoban text (padded to 10x10)."""
-        return self._core.level()
+        return self._core.level(0)
 
     def render(self):
         """The top-down image ``[H, W, 3]`` (``render_mode="rgb_array"``)."""
@@ -147,6 +151,7 @@ class MujobanEnv(gym.Env):
         # A numpy uint64 (not a Python int): Gymnasium's vector wrappers stack infos into arrays.
         info["episode_seed"] = np.uint64(info["episode_seed"])
         info["num_boxes"] = int(info["num_boxes"])
-        if "env_reward" in info:
-            info["env_reward"] = float(info["env_reward"])
+        for k in ("env_reward", "instruction_discount"):
+            if k in info:
+                info[k] = float(info[k])
         return info

@@ -25,7 +25,10 @@ class MujobanVectorEnv(VectorEnv):
     Seeding: ``reset(seed=s)`` seeds slot ``i`` with ``episode_seed(s, i)``; a slot's later
     episodes follow ``next_episode_seed``. Slot ``i`` therefore equals a ``MujobanEnv`` reset
     with ``options={"episode_seed": episode_seed(s, i)}`` and then plain ``reset()`` calls,
-    for any number of threads. ``reset()`` without a seed continues from the last seed.
+    for any number of threads. ``reset(seed=[s0, s1, ...])`` (one per slot, ``None`` for a
+    drawn one) gives slot ``i`` the episode of ``MujobanEnv.reset(seed=s_i)``. ``reset()``
+    without a seed starts every slot's next episode (``next_episode_seed`` of its current
+    one), as ``MujobanEnv.reset()`` does.
 
     Buffers: the Rust core writes every step into numpy arrays allocated once. With
     ``copy=True`` (the default, as Gymnasium's vector envs) ``step`` returns copies; with
@@ -34,7 +37,8 @@ class MujobanVectorEnv(VectorEnv):
 
     ``info`` holds ``[num_envs, ...]`` arrays (abstract state, box poses padded to
     ``MAX_BOXES`` with ``num_boxes``, walker velocity, solved, diverged, first, episode seed;
-    with the instruction layer ``env_reward`` and ``instruction_timed_out``), each with its
+    with the instruction layer ``env_reward``, ``instruction_discount`` and
+    ``instruction_timed_out``), each with its
     Gymnasium ``_key`` mask (all True).
     """
 
@@ -85,29 +89,33 @@ class MujobanVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._copy = bool(copy)
         self._default_seed = None if seed is None else _options.check_seed(seed)
-        self._seed: int | None = None
+        self._started = False
         self._obs_view = {k: self._out[k] for k in self._keys}
         self._mask = np.ones(self.num_envs, dtype=bool)
 
-    def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
-        if isinstance(seed, (list, tuple)):
-            raise _core.Error(
-                "per-slot seed lists are not supported: give one seed (slot i plays "
-                "episode_seed(seed, i))"
-            )
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
         if options:
             raise _core.Error(f"unknown reset options {sorted(options)}")
-        super().reset(seed=seed)
-        if seed is not None:
-            base = _options.check_seed(seed)
-        elif self._seed is not None:
-            base = _core.next_episode_seed(self._seed)
-        elif self._default_seed is not None:
-            base = self._default_seed
+        if isinstance(seed, (list, tuple, np.ndarray)):
+            # Slot i plays what MujobanEnv.reset(seed=seed[i]) plays; None draws a seed.
+            super().reset(seed=None)
+            episodes = [
+                _options.draw_seed(self.np_random) if s is None else _core.episode_seed(_options.check_seed(s), 0)
+                for s in seed
+            ]
+            self._core.reset_with_seeds(episodes)
         else:
-            base = _options.draw_seed(self.np_random)
-        self._core.reset(base)
-        self._seed = base
+            super().reset(seed=seed)
+            if seed is not None:
+                self._core.reset(_options.check_seed(seed))
+            elif self._started:
+                current = self._out["episode_seed"]
+                self._core.reset_with_seeds([_core.next_episode_seed(int(s)) for s in current])
+            elif self._default_seed is not None:
+                self._core.reset(self._default_seed)
+            else:
+                self._core.reset(_options.draw_seed(self.np_random))
+        self._started = True
         return self._observation(), self._info()
 
     def step(self, actions):

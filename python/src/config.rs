@@ -4,6 +4,7 @@
 //! seed functions that let Python reproduce any slot of a batch.
 
 use crate::errors;
+use mujoban_levels::Difficulty;
 use mujoban_render::{PixelConfig, RendererConfig};
 use mujoban_sim::EnvConfig;
 use pyo3::prelude::*;
@@ -14,11 +15,26 @@ pub fn default_env_config() -> PyResult<String> {
     serde_json::to_string(&EnvConfig::default()).map_err(|e| errors::error(e.to_string()))
 }
 
+/// The name of difficulty `number` (1-5) in the config JSON (`levels::Difficulty`'s serde
+/// name, e.g. `"Hard"` for 5); the `levels` error for any other number.
+#[pyfunction]
+pub fn difficulty_name(number: i64) -> PyResult<String> {
+    let n =
+        u8::try_from(number).map_err(|_| errors::error(format!("difficulty must be 1-5, got {number}")))?;
+    let d = Difficulty::from_number(n).map_err(errors::rust)?;
+    match serde_json::to_value(d).map_err(|e| errors::error(e.to_string()))? {
+        serde_json::Value::String(name) => Ok(name),
+        other => Err(errors::error(format!(
+            "difficulty serialised as {other}, not a name"
+        ))),
+    }
+}
+
 /// Parses and validates an `EnvConfig` from its JSON.
 pub fn env_config(json: &str) -> PyResult<EnvConfig> {
     let config: EnvConfig =
         serde_json::from_str(json).map_err(|e| errors::error(format!("invalid env config: {e}")))?;
-    config.validate().map_err(errors::sim)?;
+    config.validate().map_err(errors::rust)?;
     Ok(config)
 }
 
@@ -34,7 +50,7 @@ pub fn pixel_config(
     }
     let renderer = |(w, h): (u32, u32)| -> PyResult<RendererConfig> {
         let c = RendererConfig::with_size(w, h);
-        c.validate().map_err(errors::render)?;
+        c.validate().map_err(errors::rust)?;
         Ok(c)
     };
     Ok(Some(PixelConfig {

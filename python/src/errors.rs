@@ -18,18 +18,8 @@ pub fn error(message: impl Into<String>) -> PyErr {
     Error::new_err(message.into())
 }
 
-/// An error of the `sim` crate.
-pub fn sim(e: mujoban_sim::Error) -> PyErr {
-    error(with_sources(&e))
-}
-
-/// An error of the `render` crate.
-pub fn render(e: mujoban_render::Error) -> PyErr {
-    error(with_sources(&e))
-}
-
-/// An error of the `levels` crate.
-pub fn levels(e: mujoban_levels::Error) -> PyErr {
+/// An error of a Rust crate (`levels`, `sim`, `render`), with its chain of sources.
+pub fn rust(e: impl std::error::Error) -> PyErr {
     error(with_sources(&e))
 }
 

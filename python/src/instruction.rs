@@ -1,133 +1,85 @@
-//! The instruction layer of `sim::instruction` as an environment option: every slot holds an
-//! instruction (one of the five abstract actions); after each step the layer checks its
-//! privileged completion test, scores the step with the controller reward (AGENT.md section 2:
-//! +4 on completion, -5 on a timeout after `INSTRUCTION_TIME_LIMIT` steps, a small penalty for
-//! moving backwards) and issues the next instruction when one completes or times out.
+//! The instruction option of the environments: the instruction layer itself is
+//! `sim::instruction` (goals, completion, the controller's reward, timeouts; run after every
+//! step by `sim::instruction::InstructionEnv`); this file only decides *which* instruction a
+//! waiting slot gets, standing in for the planner: one drawn uniformly from a stream seeded by
+//! the slot's episode seed (as reproducible as the episode), unless Python issues its own
+//! ([`issue`]).
 //!
-//! Instructions are drawn uniformly from a stream seeded by the slot's episode seed, so they are
-//! as reproducible as the episode; Python may override one at any time ([`InstructionLayer::issue`]).
-//! An instruction timeout does not end the environment episode (the batched env cannot reset a
-//! single slot); it is reported in `instruction_timed_out` with the -5 in the reward.
+//! An instruction that times out ends (controller discount 0, -5 reward) and the slot gets a
+//! new one; the environment's episode goes on (AGENT.md: the controller's episodes are
+//! instructions, the world's are levels).
 
+use crate::errors;
 use mujoban_levels::Action;
-use mujoban_sim::glam::Vec2;
-use mujoban_sim::instruction::{ControllerReward, Goal, INSTRUCTION_TIME_LIMIT, Instruction};
-use mujoban_sim::{Env, Observation, next_episode_seed};
+use mujoban_sim::instruction::{Instruction, Instructions};
+use mujoban_sim::{Batch, Env, next_episode_seed};
+use pyo3::PyResult;
 
 /// Mixed into the episode seed so the instruction stream is independent of the level's.
 const INSTRUCTION_STREAM: u64 = 0x696e_7374_7275_0001;
 
-/// One slot's instruction state.
-#[derive(Clone, Debug)]
-pub struct Slot {
-    goal: Option<Goal>,
-    steps: u32,
-    stream: u64,
-    completed: bool,
-    timed_out: bool,
-    reward: f32,
+/// Per-slot random instruction streams.
+pub struct Issuer {
+    streams: Vec<u64>,
 }
 
-impl Slot {
-    /// The instruction being pursued now (stay before the first reset).
-    pub fn instruction(&self) -> Instruction {
-        self.goal.map_or(Instruction::Stay, |g| g.instruction)
+impl Issuer {
+    /// Streams for `slots` slots (seeded at each slot's episode start).
+    pub fn new(slots: usize) -> Issuer {
+        Issuer {
+            streams: vec![0; slots],
+        }
     }
 
-    /// Whether the previous instruction completed on the last step.
-    pub fn completed(&self) -> bool {
-        self.completed
+    /// Restarts the stream of every slot whose episode starts in `batch` from its episode
+    /// seed (call after each reset and step, before [`Issuer::issue_pending`]).
+    pub fn restart_streams(&mut self, batch: &Batch, envs: &[Env]) {
+        for (i, (stream, env)) in self.streams.iter_mut().zip(envs).enumerate() {
+            if batch.is_first(i) {
+                *stream = env.episode_seed().unwrap_or(0) ^ INSTRUCTION_STREAM;
+            }
+        }
     }
 
-    /// Whether the previous instruction timed out on the last step.
-    pub fn timed_out(&self) -> bool {
-        self.timed_out
-    }
-
-    /// The controller reward of the last step.
-    pub fn reward(&self) -> f32 {
-        self.reward
-    }
-
-    fn draw(&mut self) -> Instruction {
-        self.stream = next_episode_seed(self.stream);
-        Action::ALL[(self.stream % Action::COUNT as u64) as usize]
+    /// Issues a drawn instruction to every slot that waits for one, except on an episode's
+    /// last step (the next step starts a new episode).
+    pub fn issue_pending(&mut self, batch: &Batch, instructions: &mut Instructions) {
+        for (i, stream) in self.streams.iter_mut().enumerate() {
+            if instructions.is_pending(i) && !batch.is_last(i) {
+                *stream = next_episode_seed(*stream);
+                let drawn = Action::ALL[(*stream % Action::COUNT as u64) as usize];
+                instructions.issue(i, drawn, &batch.slot(i));
+            }
+        }
     }
 }
 
-/// The instruction state of every slot of an environment or batch.
-pub struct InstructionLayer {
-    slots: Vec<Slot>,
-    reward: ControllerReward,
-    limit: u32,
-    obs: Observation,
+/// Issues instruction `index` to slot `slot` now, from its current state in `batch` (ending
+/// the running one); an error for a bad index. The caller checks the slot (see
+/// [`check_slot`]).
+pub fn issue(batch: &Batch, instructions: &mut Instructions, slot: usize, index: usize) -> PyResult<()> {
+    let instruction = instruction_of(index)?;
+    instructions.issue(slot, instruction, &batch.slot(slot));
+    Ok(())
 }
 
-impl InstructionLayer {
-    /// A layer of `slots` slots with the default controller reward and time limit.
-    pub fn new(slots: usize) -> InstructionLayer {
-        let slot = Slot {
-            goal: None,
-            steps: 0,
-            stream: 0,
-            completed: false,
-            timed_out: false,
-            reward: 0.0,
-        };
-        InstructionLayer {
-            slots: vec![slot; slots],
-            reward: ControllerReward::default(),
-            limit: INSTRUCTION_TIME_LIMIT,
-            obs: Observation::empty(0),
-        }
+/// An error unless `slot` is a slot of `envs` that has been reset.
+pub fn check_slot(envs: &[Env], slot: usize) -> PyResult<()> {
+    let env = envs
+        .get(slot)
+        .ok_or_else(|| errors::error(format!("slot {slot} out of range: the batch has {}", envs.len())))?;
+    if env.level().is_none() {
+        return Err(errors::error("issue called before reset"));
     }
+    Ok(())
+}
 
-    /// Every slot's state.
-    pub fn slots(&self) -> &[Slot] {
-        &self.slots
-    }
-
-    /// Advances slot `i` after a reset or step of its environment `env`: the first step of an
-    /// episode (`first`: a reset or auto-reset) draws a fresh instruction; any other step
-    /// scores the current one.
-    pub fn update(&mut self, i: usize, env: &Env, first: bool) {
-        env.observe(&mut self.obs);
-        let slot = &mut self.slots[i];
-        slot.completed = false;
-        slot.timed_out = false;
-        slot.reward = 0.0;
-        if first || slot.goal.is_none() {
-            slot.stream = env.episode_seed().unwrap_or(0) ^ INSTRUCTION_STREAM;
-            let next = slot.draw();
-            slot.goal = Some(Goal::new(next, &self.obs));
-            slot.steps = 0;
-            return;
-        }
-        let Some(goal) = slot.goal else { return };
-        slot.steps += 1;
-        slot.completed = goal.is_complete(&self.obs);
-        slot.timed_out = !slot.completed && slot.steps >= self.limit;
-        let v = &self.obs.walker_velocity;
-        slot.reward = self
-            .reward
-            .reward(&goal, Vec2::new(v[0], v[1]), slot.completed, slot.timed_out);
-        if slot.completed || slot.timed_out {
-            let next = slot.draw();
-            slot.goal = Some(Goal::new(next, &self.obs));
-            slot.steps = 0;
-        }
-    }
-
-    /// Issues `instruction` to slot `i` now, from its environment's current state; an error
-    /// before the first reset.
-    pub fn issue(&mut self, i: usize, env: &Env, instruction: Instruction) -> Result<(), String> {
-        if env.level().is_none() {
-            return Err("issue called before reset".into());
-        }
-        env.observe(&mut self.obs);
-        let slot = &mut self.slots[i];
-        slot.goal = Some(Goal::new(instruction, &self.obs));
-        slot.steps = 0;
-        Ok(())
-    }
+/// The instruction with network index `index`, or an error naming the valid range.
+pub fn instruction_of(index: usize) -> PyResult<Instruction> {
+    Action::from_index(index).ok_or_else(|| {
+        errors::error(format!(
+            "instruction index {index} out of range: must be in 0..{} (N, E, S, W, stay)",
+            Action::COUNT
+        ))
+    })
 }

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 /// Every level of `text` as `(name, line, level_text)`; `name` is the `;` comment before it.
 #[pyfunction]
 pub fn parse_levels(text: &str) -> PyResult<Vec<(Option<String>, usize, String)>> {
-    let levels = mujoban_levels::parse_levels(text, "text").map_err(errors::levels)?;
+    let levels = mujoban_levels::parse_levels(text, "text").map_err(errors::rust)?;
     Ok(levels.into_iter().map(named).collect())
 }
 
@@ -17,7 +17,7 @@ pub fn parse_levels(text: &str) -> PyResult<Vec<(Option<String>, usize, String)>
 /// in Sokoban text.
 #[pyfunction]
 pub fn load_levels(py: Python<'_>, path: PathBuf) -> PyResult<Vec<String>> {
-    let c = py.detach(|| Collection::load(&path)).map_err(errors::levels)?;
+    let c = py.detach(|| Collection::load(&path)).map_err(errors::rust)?;
     Ok(c.levels().iter().map(|l| l.to_string()).collect())
 }
 

@@ -9,8 +9,8 @@
 //! - Outputs are written in place into numpy arrays allocated once per environment
 //!   ([`observation::Outputs`]), so a step allocates nothing on the Python side.
 
+mod batched;
 mod config;
-mod env;
 mod errors;
 mod generator;
 mod instruction;
@@ -27,18 +27,18 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("Error", py.get_type::<errors::Error>())?;
-    m.add_class::<env::Env>()?;
     m.add_class::<vec_env::VecEnv>()?;
     m.add_class::<sokoban::SokobanEnv>()?;
     m.add_function(wrap_pyfunction!(config::default_env_config, m)?)?;
+    m.add_function(wrap_pyfunction!(config::difficulty_name, m)?)?;
     m.add_function(wrap_pyfunction!(config::episode_seed, m)?)?;
     m.add_function(wrap_pyfunction!(config::next_episode_seed, m)?)?;
     m.add_function(wrap_pyfunction!(generator::generate, m)?)?;
     m.add_function(wrap_pyfunction!(solver::solve, m)?)?;
     m.add_function(wrap_pyfunction!(level_files::parse_levels, m)?)?;
     m.add_function(wrap_pyfunction!(level_files::load_levels, m)?)?;
-    m.add("TRAIN_TIME_LIMIT", mujoban_sim::TRAIN_TIME_LIMIT)?;
-    m.add("EVAL_TIME_LIMIT", mujoban_sim::EVAL_TIME_LIMIT)?;
+    m.add("TRAIN_TIME_LIMIT", mujoban_sim::TimeLimit::TRAIN.steps())?;
+    m.add("EVAL_TIME_LIMIT", mujoban_sim::TimeLimit::EVAL.steps())?;
     m.add("CONTROL_DT", mujoban_sim::CONTROL_DT)?;
     m.add("MAX_BOXES", mujoban_sim::MAX_BOXES)?;
     m.add("PROPRIO_LEN", mujoban_sim::PROPRIO_LEN)?;

@@ -1,7 +1,7 @@
 //! The outputs of an environment as numpy arrays, allocated once and written in place after
-//! every reset and step. This is the one place where the Rust observation and step types are
-//! converted for Python: [`Outputs::write_batch`] reads a `sim::VecBuffers` (plus pixels and
-//! the instruction layer), [`Outputs::write_single`] a `sim::Observation` and `StepInfo`.
+//! every reset and step. This is the one place where the Rust outputs are converted for
+//! Python: [`Outputs::write`] copies a `sim::Batch` (images included) and the instruction
+//! layer's `sim::instruction::InstructionBatch` into the arrays.
 //!
 //! Every array has a leading batch axis `B` (1 for a single environment). Names and shapes:
 //!
@@ -17,22 +17,20 @@
 //! | `num_boxes` | u8 | `[B]` |
 //! | `episode_seed` | u64 | `[B]` |
 //! | `egocentric`, `top_down` (if rendered) | u8 | `[B, H, W, 3]` |
-//! | `instruction` (one-hot), `completed`, `instruction_timed_out` (instruction layer only) | f32, f32, bool | `[B, 5]`, `[B, 1]`, `[B]` |
+//! | `instruction` (one-hot), `completed` (the completion signal), `instruction_discount` (the controller's), `instruction_timed_out` (instruction layer only) | f32, f32, f32, bool | `[B, 5]`, `[B, 1]`, `[B]`, `[B]` |
 //!
 //! With the instruction layer, `reward` is the controller's reward and `env_reward` the
 //! environment's; without it both are the environment's.
 
 use crate::errors;
-use crate::instruction::InstructionLayer;
-use mujoban_sim::{Env, MAX_BOXES, Observation, PROPRIO_LEN, StepInfo, StepType, VecBuffers};
+use mujoban_levels::Action;
+use mujoban_levels::difficulty::PADDED_SIZE;
+use mujoban_levels::encoding::CHANNELS;
+use mujoban_sim::instruction::InstructionBatch;
+use mujoban_sim::{Batch, Env, MAX_BOXES, PROPRIO_LEN, StepType};
 use numpy::{Element, PyArray, PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-
-/// Side of the abstract state.
-const GRID: usize = 10;
-/// Channels of the abstract state.
-const CHANNELS: usize = 4;
 
 type Array<T> = Py<PyArrayDyn<T>>;
 
@@ -54,7 +52,15 @@ pub struct Outputs {
     episode_seed: Array<u64>,
     egocentric: Option<Array<u8>>,
     top_down: Option<Array<u8>>,
-    instruction: Option<(Array<f32>, Array<f32>, Array<bool>)>,
+    instruction: Option<InstructionArrays>,
+}
+
+/// The instruction layer's arrays.
+struct InstructionArrays {
+    one_hot: Array<f32>,
+    completed: Array<f32>,
+    discount: Array<f32>,
+    timed_out: Array<bool>,
 }
 
 fn zeros<T: Element>(py: Python<'_>, shape: &[usize]) -> Array<T> {
@@ -95,15 +101,17 @@ impl Outputs {
             proprio: zeros(py, &[b, PROPRIO_LEN]),
             pose: zeros(py, &[b, 3]),
             walker_velocity: zeros(py, &[b, 6]),
-            abstract_state: zeros(py, &[b, GRID, GRID, CHANNELS]),
+            abstract_state: zeros(py, &[b, PADDED_SIZE, PADDED_SIZE, CHANNELS]),
             box_poses: zeros(py, &[b, MAX_BOXES, 3]),
             num_boxes: zeros(py, &[b]),
             episode_seed: zeros(py, &[b]),
             egocentric: egocentric.map(image),
             top_down: top_down.map(image),
-            instruction: instruction.then(|| {
-                let n = mujoban_levels::Action::COUNT;
-                (zeros(py, &[b, n]), zeros(py, &[b, 1]), zeros(py, &[b]))
+            instruction: instruction.then(|| InstructionArrays {
+                one_hot: zeros(py, &[b, Action::COUNT]),
+                completed: zeros(py, &[b, 1]),
+                discount: zeros(py, &[b]),
+                timed_out: zeros(py, &[b]),
             }),
         }
     }
@@ -131,157 +139,88 @@ impl Outputs {
         if let Some(a) = &self.top_down {
             d.set_item("top_down", a)?;
         }
-        if let Some((one_hot, completed, timed_out)) = &self.instruction {
-            d.set_item("instruction", one_hot)?;
-            d.set_item("completed", completed)?;
-            d.set_item("instruction_timed_out", timed_out)?;
+        if let Some(a) = &self.instruction {
+            d.set_item("instruction", &a.one_hot)?;
+            d.set_item("completed", &a.completed)?;
+            d.set_item("instruction_discount", &a.discount)?;
+            d.set_item("instruction_timed_out", &a.timed_out)?;
         }
         Ok(d)
     }
 
-    /// Writes a batch's outputs: the step results and observations of `buffers`, the
-    /// environments' episode seeds, pixels `[B, H, W, 3]` and the instruction layer's state.
-    pub fn write_batch(
+    /// Writes a batch's outputs: the step results, observations and images of `batch`, the
+    /// environments' episode seeds and, with the instruction layer, `instructions` (whose
+    /// reward replaces the environment's in `reward`; `time_limit` tells a timeout from the
+    /// other ends).
+    pub fn write(
         &self,
         py: Python<'_>,
-        buffers: &VecBuffers,
+        batch: &Batch,
         envs: &[Env],
-        egocentric: Option<&[u8]>,
-        top_down: Option<&[u8]>,
-        instruction: Option<&InstructionLayer>,
+        instructions: Option<(&InstructionBatch, u32)>,
     ) -> PyResult<()> {
-        self.write_infos(py, buffers.rewards.len(), |i| StepInfo {
-            step_type: step_type(buffers.step_types[i]),
-            reward: buffers.rewards[i],
-            discount: buffers.discounts[i],
-            solved: buffers.solved[i] != 0,
-            truncated: buffers.truncated[i] != 0,
-            diverged: buffers.diverged[i] != 0,
-        })?;
-        with(py, &self.proprio, |d| d.copy_from_slice(&buffers.proprio))?;
-        with(py, &self.pose, |d| d.copy_from_slice(&buffers.pose))?;
-        with(py, &self.walker_velocity, |d| {
-            d.copy_from_slice(&buffers.walker_velocity)
-        })?;
-        with(py, &self.abstract_state, |d| {
-            d.copy_from_slice(&buffers.abstract_state)
-        })?;
-        with(py, &self.box_poses, |d| d.copy_from_slice(&buffers.box_poses))?;
-        with(py, &self.num_boxes, |d| d.copy_from_slice(&buffers.num_boxes))?;
-        with(py, &self.episode_seed, |d| {
-            for (s, env) in d.iter_mut().zip(envs) {
-                *s = env.episode_seed().unwrap_or(0);
-            }
-        })?;
-        self.write_pixels(py, egocentric, top_down)?;
-        self.write_instruction(py, instruction)
-    }
-
-    /// Writes a single environment's outputs into slot 0.
-    #[allow(clippy::too_many_arguments)]
-    pub fn write_single(
-        &self,
-        py: Python<'_>,
-        info: &StepInfo,
-        obs: &Observation,
-        episode_seed: u64,
-        egocentric: Option<&[u8]>,
-        top_down: Option<&[u8]>,
-        instruction: Option<&InstructionLayer>,
-    ) -> PyResult<()> {
-        self.write_infos(py, 1, |_| *info)?;
-        with(py, &self.proprio, |d| d.copy_from_slice(&obs.proprio))?;
-        with(py, &self.pose, |d| d.copy_from_slice(&obs.pose))?;
-        with(py, &self.walker_velocity, |d| {
-            d.copy_from_slice(&obs.walker_velocity)
-        })?;
-        with(py, &self.abstract_state, |d| {
-            d.copy_from_slice(&obs.abstract_state)
-        })?;
-        with(py, &self.box_poses, |d| {
-            d.fill(0.0);
-            for (dst, p) in d.chunks_mut(3).zip(&obs.box_poses) {
-                dst.copy_from_slice(p);
-            }
-        })?;
-        with(py, &self.num_boxes, |d| {
-            d[0] = obs.box_poses.len().min(u8::MAX as usize) as u8
-        })?;
-        with(py, &self.episode_seed, |d| d[0] = episode_seed)?;
-        self.write_pixels(py, egocentric, top_down)?;
-        self.write_instruction(py, instruction)
-    }
-
-    /// Writes the step results of slots `0..n`, one array borrow per field.
-    fn write_infos(&self, py: Python<'_>, n: usize, info: impl Fn(usize) -> StepInfo) -> PyResult<()> {
-        let last = |i: usize| info(i).step_type == StepType::Last;
-        fill(py, &self.reward, n, |i| info(i).reward)?;
-        fill(py, &self.env_reward, n, |i| info(i).reward)?;
-        fill(py, &self.terminated, n, |i| last(i) && info(i).discount == 0.0)?;
-        fill(py, &self.truncated, n, |i| last(i) && info(i).truncated)?;
-        fill(py, &self.solved, n, |i| info(i).solved)?;
-        fill(py, &self.diverged, n, |i| info(i).diverged)?;
-        fill(py, &self.first, n, |i| info(i).step_type == StepType::First)
-    }
-
-    fn write_pixels(
-        &self,
-        py: Python<'_>,
-        egocentric: Option<&[u8]>,
-        top_down: Option<&[u8]>,
-    ) -> PyResult<()> {
-        if let (Some(a), Some(src)) = (&self.egocentric, egocentric) {
-            with(py, a, |d| d.copy_from_slice(src))?;
+        let last = |i: usize| batch.is_last(i);
+        fill(py, &self.reward, |i| batch.rewards[i])?;
+        fill(py, &self.env_reward, |i| batch.rewards[i])?;
+        fill(py, &self.terminated, |i| last(i) && batch.discounts[i] == 0.0)?;
+        fill(py, &self.truncated, |i| last(i) && batch.truncated[i] != 0)?;
+        fill(py, &self.solved, |i| batch.solved[i] != 0)?;
+        fill(py, &self.diverged, |i| batch.diverged[i] != 0)?;
+        fill(py, &self.first, |i| batch.step_type(i) == StepType::First)?;
+        fill(py, &self.episode_seed, |i| envs[i].episode_seed().unwrap_or(0))?;
+        copy(py, &self.proprio, &batch.proprio)?;
+        copy(py, &self.pose, &batch.pose)?;
+        copy(py, &self.walker_velocity, &batch.walker_velocity)?;
+        copy(py, &self.abstract_state, &batch.abstract_state)?;
+        copy(py, &self.box_poses, &batch.box_poses)?;
+        copy(py, &self.num_boxes, &batch.num_boxes)?;
+        if let Some(a) = &self.egocentric {
+            copy(py, a, &batch.egocentric)?;
         }
-        if let (Some(a), Some(src)) = (&self.top_down, top_down) {
-            with(py, a, |d| d.copy_from_slice(src))?;
+        if let Some(a) = &self.top_down {
+            copy(py, a, &batch.top_down)?;
         }
-        Ok(())
-    }
-
-    /// Writes the instruction layer's arrays (and its reward into `reward`).
-    pub fn write_instruction(&self, py: Python<'_>, layer: Option<&InstructionLayer>) -> PyResult<()> {
-        let (Some((one_hot, completed, timed_out)), Some(layer)) = (&self.instruction, layer) else {
+        let (Some(a), Some((o, time_limit))) = (&self.instruction, instructions) else {
             return Ok(());
         };
-        let n = mujoban_levels::Action::COUNT;
-        with(py, one_hot, |d| {
-            d.fill(0.0);
-            for (row, slot) in d.chunks_mut(n).zip(layer.slots()) {
-                row[slot.instruction().index()] = 1.0;
-            }
+        fill(py, &self.reward, |i| o.reward[i])?;
+        fill(py, &a.completed, |i| o.completion_signal[i])?;
+        fill(py, &a.discount, |i| o.discount[i])?;
+        fill(py, &a.timed_out, |i| {
+            o.ended[i] != 0 && o.completion_signal[i] == 0.0 && o.steps[i] >= time_limit
         })?;
-        with(py, completed, |d| {
-            for (x, slot) in d.iter_mut().zip(layer.slots()) {
-                *x = slot.completed() as u8 as f32;
-            }
-        })?;
-        with(py, timed_out, |d| {
-            for (x, slot) in d.iter_mut().zip(layer.slots()) {
-                *x = slot.timed_out();
-            }
-        })?;
-        with(py, &self.reward, |d| {
-            for (x, slot) in d.iter_mut().zip(layer.slots()) {
-                *x = slot.reward();
-            }
-        })
+        self.write_instruction(py, o)
+    }
+
+    /// Writes the current instructions (one-hot, all zero where none is issued yet).
+    pub fn write_instruction(&self, py: Python<'_>, o: &InstructionBatch) -> PyResult<()> {
+        match &self.instruction {
+            Some(a) => copy(py, &a.one_hot, &o.one_hot),
+            None => Ok(()),
+        }
     }
 }
 
-/// Sets element `i` of a `[B]` array to `value(i)` for `i < n`.
-fn fill<T: Element>(py: Python<'_>, a: &Array<T>, n: usize, value: impl Fn(usize) -> T) -> PyResult<()> {
+/// Copies `src` into `a`; an error (never a panic) if their sizes differ.
+fn copy<T: Element + Copy>(py: Python<'_>, a: &Array<T>, src: &[T]) -> PyResult<()> {
     with(py, a, |d| {
-        for (i, x) in d.iter_mut().take(n).enumerate() {
+        if d.len() != src.len() {
+            return Err(errors::error(format!(
+                "output array has {} elements, the batch field {}",
+                d.len(),
+                src.len()
+            )));
+        }
+        d.copy_from_slice(src);
+        Ok(())
+    })?
+}
+
+/// Sets element `i` of a `[B]` array to `value(i)`.
+fn fill<T: Element>(py: Python<'_>, a: &Array<T>, value: impl Fn(usize) -> T) -> PyResult<()> {
+    with(py, a, |d| {
+        for (i, x) in d.iter_mut().enumerate() {
             *x = value(i);
         }
     })
-}
-
-fn step_type(code: u8) -> StepType {
-    match code {
-        0 => StepType::First,
-        1 => StepType::Mid,
-        _ => StepType::Last,
-    }
 }

@@ -2,8 +2,8 @@
 //! world's reward) on the same level pool as the physical environment, so episode seed `s`
 //! plays the same 10x10 level in both.
 
-use crate::env::instruction_of;
 use crate::errors;
+use crate::instruction::instruction_of;
 use mujoban_levels::rules::Outcome;
 use mujoban_levels::{Level, LevelSource, SokobanEnvConfig};
 use mujoban_sim::level_source::LevelPool;
@@ -31,14 +31,14 @@ impl SokobanEnv {
         if max_steps == Some(0) {
             return Err(errors::error("max_steps = 0: must be at least 1 step or None"));
         }
-        let pool = py.detach(|| LevelPool::new(&source)).map_err(errors::sim)?;
-        let first = pool.pick(0).map_err(errors::sim)?;
+        let pool = py.detach(|| LevelPool::new(&source)).map_err(errors::rust)?;
+        let first = pool.pick(0).map_err(errors::rust)?;
         let config = SokobanEnvConfig {
             max_steps,
             ..SokobanEnvConfig::default()
         };
         let env = mujoban_levels::SokobanEnv::new(LevelSource::Fixed(Arc::new(first)), config)
-            .map_err(errors::levels)?;
+            .map_err(errors::rust)?;
         let (h, w) = (env.grid().height(), env.grid().width());
         let observation = PyArray::<u8, _>::zeros(py, vec![h, w, 4], false).unbind();
         Ok(SokobanEnv {
@@ -56,7 +56,7 @@ impl SokobanEnv {
 
     /// Starts the episode seeded `episode_seed` (the physical env's level of that seed).
     fn reset(&mut self, py: Python<'_>, episode_seed: u64) -> PyResult<()> {
-        let level: Level = py.detach(|| self.pool.pick(episode_seed)).map_err(errors::sim)?;
+        let level: Level = py.detach(|| self.pool.pick(episode_seed)).map_err(errors::rust)?;
         self.env.reset_to(&level);
         self.write(py);
         Ok(())

@@ -18,7 +18,7 @@ pub fn solve<'py>(
     max_nodes: Option<usize>,
     time_limit_s: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let level: Level = parse_level(level, "level").map_err(errors::levels)?;
+    let level: Level = parse_level(level, "level").map_err(errors::rust)?;
     let mut config = SolverConfig::default();
     if let Some(n) = max_nodes {
         config.max_nodes = n;

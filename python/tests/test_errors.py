@@ -12,9 +12,9 @@ import mujoban
 @pytest.mark.parametrize(
     "kwargs, message",
     [
-        ({"difficulty": 6}, r"invalid config: level\.difficulty = 6: must be in 1\.\.=5"),
-        ({"difficulty": 300}, r"invalid env config: .*u8"),
-        ({"time_limit": 0}, r"time_limit = 0: must be at least 1 step"),
+        ({"difficulty": 6}, r"difficulty must be 1-5, got 6"),
+        ({"difficulty": 300}, r"difficulty must be 1-5, got 300"),
+        ({"time_limit": 0}, r"time_limit = 0 steps: must be at least 1 step"),
         ({"config": {"physics": {"substep": 0.03}}}, r"physics\.substep = 0\.03"),
         ({"config": {"physics": {"solver_iterations": 0}}}, r"solver_iterations = 0: must be in 1\.\.=64"),
         ({"config": {"pad_tolerance": 0.7}}, r"pad_tolerance = 0\.7: must be in \[0, 0\.5\) m"),

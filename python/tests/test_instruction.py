@@ -40,6 +40,7 @@ def test_observation_carries_a_one_hot_instruction():
     assert obs["instruction"].shape == (5,) and obs["instruction"].sum() == 1.0
     assert obs["completed"].tolist() == [0.0]
     assert "env_reward" in info and "instruction_timed_out" in info
+    assert info["instruction_discount"] == 1.0
 
 
 def test_stay_completes_with_the_completion_reward():
@@ -49,6 +50,7 @@ def test_stay_completes_with_the_completion_reward():
     obs, reward, *_ , info = env.step(np.zeros(2, np.float32))
     assert obs["completed"].tolist() == [1.0], "the walker spawns on its cell centre"
     assert abs(reward - 4.0) < 0.05, reward
+    assert info["instruction_discount"] == 0.0, "a completed instruction ends the controller's episode"
     assert obs["instruction"].sum() == 1.0, "a next instruction was issued"
 
 
@@ -61,7 +63,8 @@ def test_an_unexecuted_move_times_out_after_120_steps_with_minus_5():
         assert not (term or trunc)
         if t < mujoban.INSTRUCTION_TIME_LIMIT:
             assert not info["instruction_timed_out"] and obs["completed"][0] == 0.0, t
-    assert info["instruction_timed_out"]
+            assert info["instruction_discount"] == 1.0, t
+    assert info["instruction_timed_out"] and info["instruction_discount"] == 0.0
     assert abs(reward - -5.0) < 0.05, reward
     assert info["env_reward"] == 0.0
 
@@ -81,3 +84,18 @@ def test_rolling_onto_the_target_cell_completes_the_move():
             break
     assert completed_at is not None, "rolling straight ahead reaches the neighbouring cell centre"
     assert reward > 3.9, reward
+
+
+def test_every_episode_starts_with_a_drawn_instruction_after_autoreset():
+    vec = mujoban.MujobanVectorEnv(2, difficulty=1, instruction=True, time_limit=3)
+    obs, _ = vec.reset(seed=0)
+    assert (obs["instruction"].sum(axis=1) == 1.0).all()
+    zero = np.zeros(vec.action_space.shape, np.float32)
+    for _ in range(3):
+        obs, rew, term, trunc, info = vec.step(zero)
+    assert trunc.all()
+    obs, rew, term, trunc, info = vec.step(zero)
+    assert info["first"].all() and (rew == 0.0).all()
+    assert (obs["instruction"].sum(axis=1) == 1.0).all(), "a fresh instruction per new episode"
+    assert (obs["completed"] == 0.0).all() and (info["instruction_discount"] == 1.0).all()
+    assert not info["instruction_timed_out"].any()

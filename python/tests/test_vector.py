@@ -92,16 +92,45 @@ def test_copy_false_returns_the_same_arrays_and_copy_true_fresh_ones():
     np.testing.assert_array_equal(p3, o3["pose"])
 
 
-def test_seed_lists_are_refused_and_reset_continues_deterministically():
-    vec = mujoban.MujobanVectorEnv(2, difficulty=1)
-    with pytest.raises(mujoban.Error, match="per-slot seed lists"):
+def test_seed_lists_seed_each_slot_as_a_single_env():
+    kw = {"difficulty": 3, "time_limit": 20, "instruction": True}
+    vec = mujoban.MujobanVectorEnv(3, **kw)
+    obs, info = vec.reset(seed=[11, 4, 11])
+    singles = [mujoban.MujobanEnv(**kw) for _ in range(3)]
+    for i, (env, s) in enumerate(zip(singles, [11, 4, 11])):
+        o, inf = env.reset(seed=s)
+        assert_obs_equal({k: v[i] for k, v in obs.items()}, o, f"slot {i}")
+        assert info["episode_seed"][i] == inf["episode_seed"] == mujoban.episode_seed(s, 0)
+    actions = random_actions(np.random.default_rng(2), vec.action_space.shape)
+    for t in range(25):  # slots 0 and 2: same seed, same actions => same trajectory
+        a = next(actions).copy()
+        a[2] = a[0]
+        obs, rew, *_ = vec.step(a)
+        assert_obs_equal({k: v[0] for k, v in obs.items()}, {k: v[2] for k, v in obs.items()}, f"step {t}")
+        assert rew[0] == rew[2], f"step {t}"
+    assert not np.array_equal(obs["pose"][0], obs["pose"][1])
+    _, info = vec.reset(seed=[None, 4, None])
+    assert info["episode_seed"][1] == mujoban.episode_seed(4, 0)
+    assert info["episode_seed"][0] != info["episode_seed"][2], "None draws a fresh seed per slot"
+    with pytest.raises(mujoban.Error, match=r"batch buffer seeds has 2 elements, expected 3"):
         vec.reset(seed=[1, 2])
-    a, _ = mujoban.MujobanVectorEnv(2, difficulty=1).reset(seed=5)
-    vec.reset(seed=5)
-    b, _ = vec.reset()
-    c, _ = vec.reset(seed=mujoban.next_episode_seed(5))
-    assert_obs_equal(b, c)
-    assert not np.array_equal(a["pose"], b["pose"])
+
+
+def test_reset_without_seed_starts_every_slots_next_episode():
+    vec = mujoban.MujobanVectorEnv(2, difficulty=1, time_limit=5)
+    _, info = vec.reset(seed=5)
+    first = info["episode_seed"].copy()
+    assert first.tolist() == [mujoban.episode_seed(5, i) for i in range(2)]
+    zero = np.zeros(vec.action_space.shape, np.float32)
+    for _ in range(6):  # one auto-reset in every slot
+        _, _, _, _, info = vec.step(zero)
+    assert info["first"].all()
+    current = info["episode_seed"].copy()
+    b, info = vec.reset()
+    assert info["episode_seed"].tolist() == [mujoban.next_episode_seed(int(s)) for s in current]
+    single = mujoban.MujobanEnv(difficulty=1, time_limit=5)
+    o, _ = single.reset(options={"episode_seed": int(info["episode_seed"][1])})
+    assert_obs_equal({k: v[1] for k, v in b.items()}, o)
 
 
 def test_vector_envs_step_concurrently_from_python_threads():
