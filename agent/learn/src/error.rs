@@ -13,6 +13,53 @@ pub enum Error {
         /// What is wrong with it.
         reason: &'static str,
     },
+    /// A tensor or array given to a network has the wrong size.
+    #[error("{what}: expected {expected}, got {actual}")]
+    Shape {
+        /// Which input.
+        what: &'static str,
+        /// The size the network needs.
+        expected: String,
+        /// The size it got.
+        actual: String,
+    },
+    /// The requested burn backend is not compiled in or finds no device.
+    #[error("backend {backend} unavailable: {reason} (hint: {hint})")]
+    Backend {
+        /// The backend asked for.
+        backend: &'static str,
+        /// Why it cannot be used.
+        reason: String,
+        /// What to do instead.
+        hint: &'static str,
+    },
+    /// A checkpoint (or a part of one) could not be read back.
+    #[error("checkpoint {what}: {reason}")]
+    Checkpoint {
+        /// The part of the checkpoint.
+        what: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A burn record (network or optimiser state) could not be saved or loaded.
+    #[error("{path}: {reason}")]
+    Record {
+        /// The file.
+        path: std::path::PathBuf,
+        /// burn's message.
+        reason: String,
+    },
+    /// A serialised config or state did not parse.
+    #[error("{path}: {reason}")]
+    Parse {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The parser's message.
+        reason: String,
+    },
+    /// The environment failed.
+    #[error("environment: {0}")]
+    Env(String),
     /// Reading or writing a run folder failed.
     #[error("{path}: {source}")]
     Io {
