@@ -11,7 +11,11 @@ use mujoban_sim::{EnvConfig, LevelSource, TimeLimit, VecEnv};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
-    let difficulty: Difficulty = args.get(1).map(|s| s.parse()).transpose()?.unwrap_or(Difficulty::Medium);
+    let difficulty: Difficulty = args
+        .get(1)
+        .map(|s| s.parse())
+        .transpose()?
+        .unwrap_or(Difficulty::Medium);
     let episode: usize = args.get(2).map(|s| s.parse()).transpose()?.unwrap_or(0);
     let max_steps: u32 = args.get(3).map(|s| s.parse()).transpose()?.unwrap_or(4800);
     let verbose = std::env::var_os("V").is_some();
@@ -34,7 +38,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if stats.issued != issued || o.batch.rewards[0] != 0.0 || verbose {
             issued = stats.issued;
             let goal = o.instructions.goal(0);
-            let boxes: Vec<String> = obs.box_poses.iter().map(|b| format!("({:.2},{:.2})", b[0], b[1])).collect();
+            let boxes: Vec<String> = obs
+                .box_poses
+                .iter()
+                .map(|b| format!("({:.2},{:.2})", b[0], b[1]))
+                .collect();
             println!(
                 "t={} {:?} target={:?} push_to={:?} pose=({:.2},{:.2},{:.2}) boxes={boxes:?} r={} issued/completed/timed out={}/{}/{}",
                 o.steps[0],
@@ -52,8 +60,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         Ok(())
     };
-    let records = run_episodes(env, &mut classical_agent(), &[seed], Some(difficulty), &|| {}, Some(&mut observer))?;
+    let records = run_episodes(
+        env,
+        &mut classical_agent(),
+        &[seed],
+        Some(difficulty),
+        &|| {},
+        Some(&mut observer),
+    )?;
     let r = &records[0];
-    println!("end at step {}: solved {}, failure {:?}", r.steps, r.solved, r.failure);
+    println!(
+        "end at step {}: solved {}, failure {:?}",
+        r.steps, r.solved, r.failure
+    );
     Ok(())
 }

@@ -160,7 +160,11 @@ pub fn pixel_config(needs: Needs) -> Option<PixelConfig> {
 /// the pixels the agent needs), one difficulty after the other; `progress` is called after
 /// each episode. Every episode is fully determined by its seed, so the report does not
 /// depend on the batch size or the thread count.
-pub fn evaluate(agent: &mut dyn Agent, config: &EvalConfig, progress: &(dyn Fn() + Sync)) -> Result<EvalReport> {
+pub fn evaluate(
+    agent: &mut dyn Agent,
+    config: &EvalConfig,
+    progress: &(dyn Fn() + Sync),
+) -> Result<EvalReport> {
     let groups: Vec<Option<Difficulty>> = if config.level_set.is_some() {
         vec![None]
     } else {
@@ -187,9 +191,18 @@ pub fn evaluate(agent: &mut dyn Agent, config: &EvalConfig, progress: &(dyn Fn()
         };
         let slots = config.batch.min(config.episodes);
         let vec = VecEnv::new(env_config, slots)?;
-        let seeds: Vec<u64> = (0..config.episodes).map(|i| eval_seed(config, group, i)).collect();
+        let seeds: Vec<u64> = (0..config.episodes)
+            .map(|i| eval_seed(config, group, i))
+            .collect();
         let records = match pixel_config(agent.needs()) {
-            Some(pixels) => run_episodes(PixelVecEnv::new(vec, &pixels)?, agent, &seeds, group, progress, None)?,
+            Some(pixels) => run_episodes(
+                PixelVecEnv::new(vec, &pixels)?,
+                agent,
+                &seeds,
+                group,
+                progress,
+                None,
+            )?,
             None => run_episodes(vec, agent, &seeds, group, progress, None)?,
         };
         episodes.extend(records);
@@ -334,7 +347,10 @@ where
     Ok(records.into_iter().map(|r| r.expect("every seed ran")).collect())
 }
 
-fn summarise<'a>(difficulty: Option<Difficulty>, eps: impl Iterator<Item = &'a EpisodeRecord>) -> DifficultyReport {
+fn summarise<'a>(
+    difficulty: Option<Difficulty>,
+    eps: impl Iterator<Item = &'a EpisodeRecord>,
+) -> DifficultyReport {
     let eps: Vec<&EpisodeRecord> = eps.collect();
     let n = eps.len().max(1) as f64;
     let mean = |f: &dyn Fn(&EpisodeRecord) -> f64| eps.iter().map(|e| f(e)).sum::<f64>() / n;

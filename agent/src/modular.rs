@@ -32,7 +32,11 @@ pub struct ModularAgent {
 
 impl ModularAgent {
     /// An agent named `name` whose slots get modules from the two factories.
-    pub fn new(name: &str, make_planner: Factory<dyn Planner>, make_controller: Factory<dyn Controller>) -> ModularAgent {
+    pub fn new(
+        name: &str,
+        make_planner: Factory<dyn Planner>,
+        make_controller: Factory<dyn Controller>,
+    ) -> ModularAgent {
         ModularAgent {
             name: name.to_string(),
             make_planner,

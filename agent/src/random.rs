@@ -34,7 +34,11 @@ impl Agent for RandomAgent {
         let a = actions.len() / n.max(1);
         while self.slots.len() < n {
             let i = self.slots.len();
-            self.slots.push(RandomPolicy::new(mujoban_sim::slot_seed(self.seed, i), a, self.hold));
+            self.slots.push(RandomPolicy::new(
+                mujoban_sim::slot_seed(self.seed, i),
+                a,
+                self.hold,
+            ));
         }
         for (policy, out) in self.slots.iter_mut().zip(actions.chunks_mut(a.max(1))) {
             out.copy_from_slice(policy.act());

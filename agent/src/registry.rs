@@ -96,21 +96,39 @@ fn parse_kind<T: Copy>(s: &str, what: &'static str, options: &[(&str, T)]) -> Re
 impl FromStr for PerceptionKind {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        parse_kind(s, "perception", &[("true", PerceptionKind::True), ("learned", PerceptionKind::Learned)])
+        parse_kind(
+            s,
+            "perception",
+            &[
+                ("true", PerceptionKind::True),
+                ("learned", PerceptionKind::Learned),
+            ],
+        )
     }
 }
 
 impl FromStr for PlannerKind {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        parse_kind(s, "planner", &[("oracle", PlannerKind::Oracle), ("learned", PlannerKind::Learned)])
+        parse_kind(
+            s,
+            "planner",
+            &[("oracle", PlannerKind::Oracle), ("learned", PlannerKind::Learned)],
+        )
     }
 }
 
 impl FromStr for ControllerKind {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        parse_kind(s, "controller", &[("scripted", ControllerKind::Scripted), ("learned", ControllerKind::Learned)])
+        parse_kind(
+            s,
+            "controller",
+            &[
+                ("scripted", ControllerKind::Scripted),
+                ("learned", ControllerKind::Learned),
+            ],
+        )
     }
 }
 
@@ -159,6 +177,9 @@ mod tests {
         };
         let e = build_agent(spec).err().expect("no weights yet").to_string();
         assert!(e.contains("mujoban train controller"), "{e}");
-        assert_eq!(build_agent(AgentSpec::CLASSICAL).unwrap().name(), "true/oracle/scripted");
+        assert_eq!(
+            build_agent(AgentSpec::CLASSICAL).unwrap().name(),
+            "true/oracle/scripted"
+        );
     }
 }

@@ -7,8 +7,8 @@
 //! against the box, slowing as the box nears the next cell's centre, then backs off onto the
 //! centre of the cell the box left, which is where the completion test wants the walker.
 
-use glam::Vec2;
 use crate::controller::Controller;
+use glam::Vec2;
 use mujoban_sim::instruction::Goal;
 use mujoban_sim::{
     ObsView,

@@ -172,10 +172,16 @@ mod tests {
         let mut data = encoded(&level);
         let b = level.state().boxes.iter().next().unwrap();
         data[b * CHANNELS + Channel::Box.index()] = 0;
-        assert!(AbstractView::padded(&data).unwrap().decode().is_none(), "a box missing");
+        assert!(
+            AbstractView::padded(&data).unwrap().decode().is_none(),
+            "a box missing"
+        );
         let mut data = encoded(&level);
         data[level.state().player * CHANNELS + Channel::Player.index()] = 0;
-        assert!(AbstractView::padded(&data).unwrap().decode().is_none(), "no player");
+        assert!(
+            AbstractView::padded(&data).unwrap().decode().is_none(),
+            "no player"
+        );
         assert!(AbstractView::padded(&data[1..]).is_none(), "wrong length");
     }
 }

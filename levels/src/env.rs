@@ -168,8 +168,8 @@ impl SokobanEnv {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::encoding::CHANNELS;
     use crate::direction::Direction;
+    use crate::encoding::CHANNELS;
 
     fn env(text: &str, max_steps: Option<u32>) -> SokobanEnv {
         let level: Level = text.parse().unwrap();

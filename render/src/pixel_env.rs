@@ -192,13 +192,17 @@ impl PixelVecEnv {
     fn refresh(&mut self) -> Result<()> {
         let (envs, batch) = self.vec.envs_and_batch_mut();
         if self.scenes.len() != envs.len() {
-            self.scenes = envs.iter().map(Env::scene).collect::<std::result::Result<_, _>>()?;
+            self.scenes = envs
+                .iter()
+                .map(Env::scene)
+                .collect::<std::result::Result<_, _>>()?;
         } else {
             for (env, scene) in envs.iter().zip(&mut self.scenes) {
                 env.fill_scene(scene)?;
             }
         }
-        self.ego.render_egocentric_into(&self.scenes, &mut batch.egocentric)?;
+        self.ego
+            .render_egocentric_into(&self.scenes, &mut batch.egocentric)?;
         if let Some(top) = &mut self.top {
             top.render_top_down_into(&self.scenes, &mut batch.top_down)?;
         }

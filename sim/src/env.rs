@@ -189,7 +189,10 @@ impl Env {
         validate_action(action, self.action.len())?;
         let ep = self.episode.as_mut().ok_or(Error::NotReset)?;
         if ep.done {
-            let seed = self.next_seed.take().unwrap_or_else(|| next_episode_seed(ep.seed));
+            let seed = self
+                .next_seed
+                .take()
+                .unwrap_or_else(|| next_episode_seed(ep.seed));
             return self.reset_info(seed);
         }
         for (a, &u) in self.action.iter_mut().zip(action) {

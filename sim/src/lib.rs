@@ -46,6 +46,8 @@ pub mod vec_env;
 pub mod walker;
 pub mod world;
 
+pub use batch::{Batch, MAX_BOXES};
+pub use batch_env::BatchEnv;
 pub use camera::{egocentric_camera, top_down_camera};
 pub use config::{
     CONTROL_DT, DEFAULT_PGS_ITERATIONS, DEFAULT_SOLVER_ITERATIONS, DEFAULT_STABILIZATION_ITERATIONS,
@@ -55,9 +57,7 @@ pub use env::{Env, StepInfo, StepType, TimeStep, next_episode_seed};
 pub use error::{Error, Result};
 pub use fidelity::{Check, Summary, Tolerances, TraceReport};
 pub use glam;
-pub use batch::{Batch, MAX_BOXES};
 pub use level_scene::{WalkerPose, level_scene};
-pub use batch_env::BatchEnv;
 pub use mujoban_levels::encoding::ABSTRACT_LEN;
 pub use observation::{ObsView, Observation, PROPRIO_LEN};
 pub use policy::RandomPolicy;

@@ -51,9 +51,7 @@ impl TimeLimit {
         if steps > u32::MAX as f64 {
             return Err(invalid("is too long"));
         }
-        Ok(TimeLimit {
-            steps: steps as u32,
-        })
+        Ok(TimeLimit { steps: steps as u32 })
     }
 
     /// Control steps.
@@ -107,6 +105,9 @@ mod tests {
         }
         assert!(TimeLimit::from_steps(0).is_err());
         assert!(serde_json::from_str::<TimeLimit>("0").is_err());
-        assert_eq!(serde_json::from_str::<TimeLimit>("4800").unwrap(), TimeLimit::EVAL);
+        assert_eq!(
+            serde_json::from_str::<TimeLimit>("4800").unwrap(),
+            TimeLimit::EVAL
+        );
     }
 }

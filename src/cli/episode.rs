@@ -52,7 +52,15 @@ pub fn run(args: Args) -> Result<()> {
     let agent = args.agent.build()?;
     let limit = parse_time_limit(args.time_limit, &EnvConfig::default())?;
     let t0 = Instant::now();
-    let s = record(agent, args.difficulty, args.seed, &args.out, args.size, args.every, limit)?;
+    let s = record(
+        agent,
+        args.difficulty,
+        args.seed,
+        &args.out,
+        args.size,
+        args.every,
+        limit,
+    )?;
     print_summary(&s, &args.out, t0.elapsed().as_secs_f64());
     Ok(())
 }
@@ -136,7 +144,18 @@ pub fn record(
         frames += 1;
         Ok(())
     };
-    let records = run_episodes(env, agent.as_mut(), &[seed], Some(difficulty), &|| {}, Some(&mut observer))?;
+    let records = run_episodes(
+        env,
+        agent.as_mut(),
+        &[seed],
+        Some(difficulty),
+        &|| {},
+        Some(&mut observer),
+    )?;
     let record = records.into_iter().next().context("the episode ran")?;
-    Ok(Summary { record, frames, level })
+    Ok(Summary {
+        record,
+        frames,
+        level,
+    })
 }

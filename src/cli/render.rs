@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use mujoban_render::{Image, PixelConfig, PixelEnv, RendererConfig};
 use mujoban_levels::Difficulty;
+use mujoban_render::{Image, PixelConfig, PixelEnv, RendererConfig};
 use mujoban_sim::{Env, EnvConfig, LevelSource, RandomPolicy, StepType};
 
 /// Arguments of `mujoban render`.

@@ -64,7 +64,10 @@ pub fn run(args: Args) -> Result<()> {
     let report = train_task(&config, run.clone(), resume, &stop)?;
     let c = report.counters;
     if stop.is_raised() {
-        println!("stopped and checkpointed; continue with `mujoban train --resume {}`", run.root().display());
+        println!(
+            "stopped and checkpointed; continue with `mujoban train --resume {}`",
+            run.root().display()
+        );
     }
     println!(
         "{} env steps, {} learner steps, {} episodes, {:.1} s of training",
@@ -93,7 +96,14 @@ mod tests {
         assert!(matches!(pm.task, Task::PointMass { .. }));
         assert_eq!((pm.train.env_steps, pm.train.seed), (64_000, 1));
         let sk = load_config(Some("sokoban-easy"), None).unwrap();
-        assert!(matches!(sk.task, Task::Sokoban { max_steps: 40, batch: 16, .. }));
+        assert!(matches!(
+            sk.task,
+            Task::Sokoban {
+                max_steps: 40,
+                batch: 16,
+                ..
+            }
+        ));
         assert_eq!(sk.train.learner.hidden, vec![128, 128]);
         let e = TaskConfig::from_toml("[task]\nkind = \"point-mass\"\nbogus = 1\n", "x.toml").unwrap_err();
         assert!(e.to_string().contains("x.toml"), "{e}");

@@ -108,7 +108,9 @@ fn evaluation_does_not_depend_on_the_batch_size() {
             batch,
             ..EvalConfig::default()
         };
-        evaluate(&mut classical_agent(), &config, &|| {}).unwrap().episodes
+        evaluate(&mut classical_agent(), &config, &|| {})
+            .unwrap()
+            .episodes
     };
     let (one, four) = (run(1), run(4));
     assert_eq!(one.len(), 10);

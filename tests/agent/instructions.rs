@@ -57,7 +57,11 @@ fn execute(env: &mut InstructionEnv<VecEnv>, instruction: Instruction) -> Execut
             break;
         }
     }
-    let t = env.instructions_mut().drain_transitions().next().expect("a transition per instruction");
+    let t = env
+        .instructions_mut()
+        .drain_transitions()
+        .next()
+        .expect("a transition per instruction");
     assert_eq!(t.instruction, instruction);
     Executed {
         goal,

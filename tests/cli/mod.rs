@@ -107,7 +107,10 @@ fn mujoban_fails(args: &[&str], dir: &Path) -> String {
         .expect("runs");
     let stderr = String::from_utf8_lossy(&out.stderr).to_string();
     assert!(!out.status.success(), "mujoban {args:?} should fail");
-    assert!(!stderr.contains("panicked"), "mujoban {args:?} panicked:\n{stderr}");
+    assert!(
+        !stderr.contains("panicked"),
+        "mujoban {args:?} panicked:\n{stderr}"
+    );
     stderr
 }
 
@@ -158,7 +161,10 @@ fn eval_composes_agents_from_modules_and_reports_level_sets_by_name() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("| true/oracle/scripted |"), "{text}");
     assert!(text.contains("| level set | 2 | 100.0% |"), "{text}");
-    assert!(!text.contains("| 0 |"), "a level set is not difficulty 0:\n{text}");
+    assert!(
+        !text.contains("| 0 |"),
+        "a level set is not difficulty 0:\n{text}"
+    );
 }
 
 /// A tiny training run from a config file: the run folder holds the config (saved before
@@ -188,7 +194,10 @@ fn a_training_run_writes_its_folder_and_resumes() {
     let again = String::from_utf8_lossy(&again.stdout).to_string();
     assert!(again.contains("1200 env steps"), "{again}");
     let e = mujoban_fails(&["train", "--config", "tiny.toml", "--run-dir", "run"], &dir);
-    assert!(e.contains("resume"), "a second run into the same folder is refused: {e}");
+    assert!(
+        e.contains("resume"),
+        "a second run into the same folder is refused: {e}"
+    );
     let plotted = mujoban(&["plot", "run"], &dir);
     assert!(String::from_utf8_lossy(&plotted.stdout).contains("curves.png"));
     let e = mujoban_fails(&["train", "no-such-preset"], &dir);

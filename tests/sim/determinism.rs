@@ -1,7 +1,7 @@
 //! Determinism: the same seed and actions give bit-identical trajectories, whatever the rayon
 //! thread count, and a `VecEnv` of 1 equals slot 0 of a `VecEnv` of N.
 
-use mujoban_sim::{Env, EnvConfig, LevelSource, RandomPolicy, TimeStep, Batch, VecEnv};
+use mujoban_sim::{Batch, Env, EnvConfig, LevelSource, RandomPolicy, TimeStep, VecEnv};
 
 fn config() -> EnvConfig {
     EnvConfig {

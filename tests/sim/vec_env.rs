@@ -94,6 +94,10 @@ fn slots_match_single_envs_and_next_seeds_are_honoured() {
     assert!(vec.batch().is_last(1));
     vec.step(&[0.0; 4]).unwrap();
     assert!(vec.batch().is_first(1));
-    assert_eq!(vec.envs()[1].episode_seed(), Some(99), "the seed given for the next episode");
+    assert_eq!(
+        vec.envs()[1].episode_seed(),
+        Some(99),
+        "the seed given for the next episode"
+    );
     assert_ne!(vec.envs()[0].episode_seed(), Some(99));
 }

@@ -9,7 +9,9 @@
 use crate::env::{ActionSpace, BatchEnv, PointMass, PointMassConfig, SokobanBatch};
 use crate::error::{Error, Result};
 use crate::run::{RunDir, StopFlag, plot};
-use crate::train::{ContinuousLearner, Counters, DiscreteLearner, EvalResult, Learner, TrainConfig, Trainer, evaluate};
+use crate::train::{
+    ContinuousLearner, Counters, DiscreteLearner, EvalResult, Learner, TrainConfig, Trainer, evaluate,
+};
 use burn::prelude::Device;
 use mujoban_levels::{Difficulty, LevelSource, RewardConfig};
 use serde::{Deserialize, Serialize};
@@ -108,8 +110,16 @@ pub fn train_task(config: &TaskConfig, run: RunDir, resume: bool, stop: &StopFla
             let ActionSpace::Continuous { dim, low, high } = spec.action else {
                 unreachable!("the point mass is continuous")
             };
-            let learner =
-                || ContinuousLearner::new(config.train.learner.clone(), spec.obs_dim, dim, (low, high), config.train.seed, &dev);
+            let learner = || {
+                ContinuousLearner::new(
+                    config.train.learner.clone(),
+                    spec.obs_dim,
+                    dim,
+                    (low, high),
+                    config.train.seed,
+                    &dev,
+                )
+            };
             finish(&config, run, resume, stop, make, learner)
         }
         Task::Sokoban {
@@ -117,12 +127,27 @@ pub fn train_task(config: &TaskConfig, run: RunDir, resume: bool, stop: &StopFla
             max_steps,
             batch,
         } => {
-            let make = || SokobanBatch::new(LevelSource::Generated(*difficulty), RewardConfig::default(), *max_steps, *batch);
+            let make = || {
+                SokobanBatch::new(
+                    LevelSource::Generated(*difficulty),
+                    RewardConfig::default(),
+                    *max_steps,
+                    *batch,
+                )
+            };
             let spec = make()?.spec();
             let ActionSpace::Discrete(n) = spec.action else {
                 unreachable!("Sokoban is discrete")
             };
-            let learner = || DiscreteLearner::new(config.train.learner.clone(), spec.obs_dim, n, config.train.seed, &dev);
+            let learner = || {
+                DiscreteLearner::new(
+                    config.train.learner.clone(),
+                    spec.obs_dim,
+                    n,
+                    config.train.seed,
+                    &dev,
+                )
+            };
             finish(&config, run, resume, stop, make, learner)
         }
     }
@@ -140,7 +165,12 @@ fn finish<E: BatchEnv, L: Learner>(
     let mut trainer = if resume {
         Trainer::resume(config.train.clone(), make_env()?, make_learner()?, run.clone())?
     } else {
-        Trainer::new(config.train.clone(), make_env()?, make_learner()?, Some(run.clone()))?
+        Trainer::new(
+            config.train.clone(),
+            make_env()?,
+            make_learner()?,
+            Some(run.clone()),
+        )?
     };
     let counters = trainer.run(u64::MAX, stop)?;
     // The final state too, so the finished run's weights are on disk (a stop already wrote it).

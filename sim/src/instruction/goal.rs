@@ -72,7 +72,9 @@ impl Goal {
         };
         let mut push = None;
         if at(next.0, next.1, Channel::Box) {
-            let Some(beyond) = step(next).filter(|&(r, c)| !at(r, c, Channel::Wall) && !at(r, c, Channel::Box)) else {
+            let Some(beyond) =
+                step(next).filter(|&(r, c)| !at(r, c, Channel::Wall) && !at(r, c, Channel::Box))
+            else {
                 return stay;
             };
             let from = centre(next);
@@ -215,7 +217,10 @@ mod tests {
         assert_eq!(g.cell, (5, 6));
         assert!(!g.is_complete(&o.view()), "still on the start cell");
         place_walker(&mut o, g.target + Vec2::new(0.0, 0.09));
-        assert!(g.is_complete(&o.view()), "0.09 m from the centre is inside d_tol = 0.1");
+        assert!(
+            g.is_complete(&o.view()),
+            "0.09 m from the centre is inside d_tol = 0.1"
+        );
         place_walker(&mut o, g.target + Vec2::new(-0.11, 0.0));
         assert!(!g.is_complete(&o.view()), "0.11 m from the centre is outside");
         assert_eq!(g.heading(), Vec2::X);

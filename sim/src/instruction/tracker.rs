@@ -7,8 +7,8 @@
 //! it after every step of a batched environment, training and evaluation read its outputs,
 //! and the classical agent issues its instructions through it.
 
-use super::goal::{ControllerReward, Goal, Instruction};
 use super::INSTRUCTION_TIME_LIMIT;
+use super::goal::{ControllerReward, Goal, Instruction};
 use crate::batch::Batch;
 use crate::observation::ObsView;
 use glam::Vec2;
@@ -365,7 +365,8 @@ mod tests {
     /// no boxes; the walker at `xy`.
     fn batch(xy: Vec2, step_type: StepType) -> Batch {
         let mut b = Batch::new(1);
-        let mut set = |r: usize, c: usize, ch: Channel| b.abstract_state[(r * 10 + c) * CHANNELS + ch.index()] = 1;
+        let mut set =
+            |r: usize, c: usize, ch: Channel| b.abstract_state[(r * 10 + c) * CHANNELS + ch.index()] = 1;
         for i in 0..10 {
             for (r, c) in [(0, i), (9, i), (i, 0), (i, 9)] {
                 set(r, c, Channel::Wall);
@@ -405,13 +406,26 @@ mod tests {
         t.after_step(&b2);
         let o = t.outputs();
         assert_eq!((o.ended[0], o.completed_label[0], o.pending[0]), (1, 1, 1));
-        assert_eq!((o.reward[0], o.discount[0], o.completion_signal[0]), (4.0, 0.0, 1.0));
+        assert_eq!(
+            (o.reward[0], o.discount[0], o.completion_signal[0]),
+            (4.0, 0.0, 1.0)
+        );
         let tr: Vec<_> = t.drain_transitions().collect();
         assert_eq!(tr.len(), 1);
-        assert_eq!((tr[0].instruction, tr[0].reward, tr[0].steps), (Instruction::East, 1.0, 2));
+        assert_eq!(
+            (tr[0].instruction, tr[0].reward, tr[0].steps),
+            (Instruction::East, 1.0, 2)
+        );
         assert!(!tr[0].dropped && !tr[0].terminal && tr[0].end == InstructionEnd::Completed);
         assert_eq!(tr[0].state, b0.abstract_state);
-        assert_eq!(t.stats(0), InstructionStats { issued: 1, completed: 1, timed_out: 0 });
+        assert_eq!(
+            t.stats(0),
+            InstructionStats {
+                issued: 1,
+                completed: 1,
+                timed_out: 0
+            }
+        );
     }
 
     #[test]
@@ -441,7 +455,11 @@ mod tests {
         t.issue(0, Instruction::Stay, &batch(start, StepType::First).slot(0));
         let b = batch(start, StepType::Mid);
         t.after_step(&b);
-        assert_eq!((t.outputs().completed_label[0], t.outputs().ended[0]), (1, 0), "label only");
+        assert_eq!(
+            (t.outputs().completed_label[0], t.outputs().ended[0]),
+            (1, 0),
+            "label only"
+        );
         t.report_completion(0, true, &b.slot(0));
         assert!(t.is_pending(0));
         assert_eq!(t.outputs().completion_signal[0], 1.0);
