@@ -5,6 +5,10 @@
 use crate::agent::Agent;
 use crate::classical::classical_agent;
 use crate::error::{Error, Result};
+use crate::learned_planner::LearnedPlanner;
+use crate::models::module_dir;
+use crate::modular::ModularAgent;
+use crate::scripted::ScriptedController;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
@@ -133,27 +137,26 @@ impl FromStr for ControllerKind {
 }
 
 /// Builds the agent `spec` names. A learned module that has no trained weights yet is
-/// [`Error::NotTrained`], naming the command that trains it.
+/// [`Error::NotTrained`], naming the command that trains it; one that does not exist yet
+/// (the learned controller and perception) is [`Error::NotBuilt`].
 pub fn build_agent(spec: AgentSpec) -> Result<Box<dyn Agent>> {
     if spec.controller == ControllerKind::Learned {
-        return Err(Error::NotTrained {
-            module: "controller",
-            command: "mujoban train controller --preset cpu",
-        });
-    }
-    if spec.planner == PlannerKind::Learned {
-        return Err(Error::NotTrained {
-            module: "planner",
-            command: "mujoban train planner --preset cpu",
-        });
+        return Err(Error::NotBuilt { module: "controller" });
     }
     if spec.perception == PerceptionKind::Learned {
-        return Err(Error::NotTrained {
-            module: "perception",
-            command: "mujoban train perception --preset cpu",
-        });
+        return Err(Error::NotBuilt { module: "perception" });
     }
-    Ok(Box::new(classical_agent()))
+    match spec.planner {
+        PlannerKind::Oracle => Ok(Box::new(classical_agent())),
+        PlannerKind::Learned => {
+            let planner = LearnedPlanner::load(&module_dir("planner"))?;
+            Ok(Box::new(ModularAgent::new(
+                "true/learned/scripted",
+                Box::new(move || Box::new(planner.clone())),
+                Box::new(|| Box::new(ScriptedController::default())),
+            )))
+        }
+    }
 }
 
 #[cfg(test)]
@@ -170,13 +173,19 @@ mod tests {
     }
 
     #[test]
-    fn untrained_modules_name_their_training_command() {
+    fn missing_and_unbuilt_modules_say_so() {
         let spec = AgentSpec {
             controller: ControllerKind::Learned,
             ..AgentSpec::CLASSICAL
         };
         let e = build_agent(spec).err().expect("no weights yet").to_string();
-        assert!(e.contains("mujoban train controller"), "{e}");
+        assert!(e.contains("controller is not built yet"), "{e}");
+        let empty = std::env::temp_dir().join(format!("mujoban-no-model-{}", std::process::id()));
+        let e = LearnedPlanner::load(&empty)
+            .err()
+            .expect("no weights there")
+            .to_string();
+        assert!(e.contains("mujoban train planner --preset cpu"), "{e}");
         assert_eq!(
             build_agent(AgentSpec::CLASSICAL).unwrap().name(),
             "true/oracle/scripted"

@@ -15,6 +15,33 @@ pub struct Args {
     command: Command,
 }
 
+/// `--greedy` of `mujoban levels solve --planner learned`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum GreedyArg {
+    /// The best move that changes the position.
+    Legal,
+    /// The raw argmax.
+    Any,
+}
+
+impl From<GreedyArg> for mujoban_learn::planner::Greedy {
+    fn from(g: GreedyArg) -> Self {
+        match g {
+            GreedyArg::Legal => mujoban_learn::planner::Greedy::Legal,
+            GreedyArg::Any => mujoban_learn::planner::Greedy::Any,
+        }
+    }
+}
+
+/// Who plays the levels of `mujoban levels solve`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum LevelPlanner {
+    /// The push-optimal solver.
+    Solver,
+    /// The learned planner (greedy).
+    Learned,
+}
+
 #[derive(clap::Subcommand)]
 enum Command {
     /// Print generated levels in the standard text format.
@@ -39,9 +66,23 @@ enum Command {
         /// Node limit per level.
         #[arg(long, default_value_t = 5_000_000)]
         max_nodes: usize,
-        /// Also print each solution in LURD notation.
+        /// Also print each solution in LURD notation (solver only).
         #[arg(long)]
         moves: bool,
+        /// Who plays: `solver` (the push-optimal search) or `learned` (the learned planner
+        /// alone, greedy, one attempt per level, compared with the solver's optimum).
+        #[arg(long, default_value = "solver")]
+        planner: LevelPlanner,
+        /// The learned planner's model folder (default: the shipped `models/planner`).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Step limit of a learned planner's attempt.
+        #[arg(long, default_value_t = 120)]
+        max_steps: u32,
+        /// How the learned planner's greedy action is read: `legal` (the best move that moves
+        /// something, as the agent acts) or `any` (the raw argmax of the five logits).
+        #[arg(long, default_value = "legal")]
+        greedy: GreedyArg,
     },
     /// Print one level of a file.
     Show {
@@ -79,6 +120,10 @@ pub fn run(args: Args) -> Result<()> {
             time_limit,
             max_nodes,
             moves,
+            planner,
+            model,
+            max_steps,
+            greedy,
         } => {
             let time_limit = Duration::try_from_secs_f64(time_limit)
                 .ok()
@@ -90,7 +135,14 @@ pub fn run(args: Args) -> Result<()> {
                 max_nodes,
                 time_limit,
             };
-            solve_all(&read_levels(&path)?, &config, moves)
+            let levels = read_levels(&path)?;
+            match planner {
+                LevelPlanner::Solver => solve_all(&levels, &config, moves),
+                LevelPlanner::Learned => {
+                    let dir = model.unwrap_or_else(|| mujoban_agent::models::module_dir("planner"));
+                    play_all(&levels, &config, &dir, max_steps, greedy.into())
+                }
+            }
         }
         Command::Show { path, index } => {
             let levels = read_levels(&path)?;
@@ -187,6 +239,62 @@ fn solve_all(levels: &[NamedLevel], config: &SolverConfig, moves: bool) -> Resul
         ms(*times.last().expect("non-empty")),
         wall.as_secs_f64(),
         rayon::current_num_threads()
+    );
+    Ok(())
+}
+
+/// The learned planner alone on every level: greedy, one attempt, `max_steps` steps; each
+/// line compares with the solver's push-optimal solution.
+fn play_all(
+    levels: &[NamedLevel],
+    config: &SolverConfig,
+    model: &Path,
+    max_steps: u32,
+    greedy: mujoban_learn::planner::Greedy,
+) -> Result<()> {
+    let net = mujoban_learn::planner::PlannerNet::load(model).with_context(|| {
+        format!(
+            "loading the learned planner from {} (train one with `mujoban train planner --preset cpu`)",
+            model.display()
+        )
+    })?;
+    let t0 = Instant::now();
+    let plain: Vec<_> = levels.iter().map(|l| l.level.clone()).collect();
+    let played = mujoban_learn::planner::play_greedy(&net, &plain, max_steps, 256, greedy)?;
+    let wall = t0.elapsed();
+    let optimal: Vec<_> = levels.par_iter().map(|l| solve(&l.level, config)).collect();
+    let (mut solved, mut ratio_sum, mut compared) = (0usize, 0.0f64, 0usize);
+    for (i, ((level, p), report)) in levels.iter().zip(&played).zip(&optimal).enumerate() {
+        let name = level.name.clone().unwrap_or_else(|| i.to_string());
+        let best = match report.solution() {
+            Some(s) => format!("solver: {} pushes, {} moves", s.pushes, s.moves.len()),
+            None => format!("solver: {:?}", report.outcome),
+        };
+        if p.solved {
+            solved += 1;
+            if let Some(s) = report.solution().filter(|s| s.pushes > 0) {
+                ratio_sum += p.pushes as f64 / s.pushes as f64;
+                compared += 1;
+            }
+            println!("{name}: solved, {} pushes, {} moves ({best})", p.pushes, p.steps);
+        } else {
+            println!(
+                "{name}: not solved in {} steps, {} pushes ({best})",
+                p.steps, p.pushes
+            );
+        }
+    }
+    println!(
+        "summary: {solved}/{} solved ({:.2}%) by the learned planner ({greedy:?} greedy, one attempt, {max_steps} steps); \
+         pushes / solver's optimum on the solved: {:.3} (mean over {compared}); wall {:.2} s",
+        levels.len(),
+        100.0 * solved as f64 / levels.len().max(1) as f64,
+        if compared > 0 {
+            ratio_sum / compared as f64
+        } else {
+            f64::NAN
+        },
+        wall.as_secs_f64()
     );
     Ok(())
 }

@@ -7,28 +7,50 @@ use mujoban_learn::run::{RunDir, StopFlag};
 use mujoban_learn::task::{TaskConfig, train_task};
 use std::path::PathBuf;
 
-/// The presets shipped with the program, by name.
-pub const PRESETS: [(&str, &str); 2] = [
+/// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
+/// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
+pub const PRESETS: [(&str, &str); 3] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
+    ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
 ];
+
+/// The learned modules, trained by `mujoban train MODULE --preset PRESET`.
+const MODULES: [&str; 3] = ["controller", "planner", "perception"];
 
 /// Arguments of `mujoban train`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The task preset (`point-mass`, `sokoban-easy`); the learned controller, planner and
-    /// perception get theirs with their issues.
+    /// A learned module (`planner`; `controller` and `perception` are not trainable yet) with
+    /// `--preset`, or a task preset by its full name (`point-mass`, `sokoban-easy`,
+    /// `planner-cpu`).
     #[arg(required_unless_present_any = ["config", "resume"])]
+    target: Option<String>,
+    /// The module's preset (default `cpu`): `train planner --preset cpu` reads
+    /// `presets/planner-cpu.toml`.
+    #[arg(long)]
     preset: Option<String>,
     /// A run configuration in TOML instead of a preset (see `presets/*.toml`).
-    #[arg(long, conflicts_with = "preset")]
+    #[arg(long, conflicts_with_all = ["target", "preset"])]
     config: Option<PathBuf>,
     /// The run folder to create (must not hold a run yet); keep it outside the repository.
     #[arg(long, default_value = "runs/latest")]
     run_dir: PathBuf,
     /// Continue the run in this folder from its latest checkpoint, with its saved config.
-    #[arg(long, conflicts_with_all = ["preset", "config"])]
+    #[arg(long, conflicts_with_all = ["target", "preset", "config"])]
     resume: Option<PathBuf>,
+}
+
+/// The preset name of `target` (a module or a full preset name) with `--preset`.
+pub fn preset_name(target: &str, preset: Option<&str>) -> Result<String> {
+    match (MODULES.contains(&target), preset) {
+        (true, p) => Ok(format!("{target}-{}", p.unwrap_or("cpu"))),
+        (false, None) => Ok(target.to_string()),
+        (false, Some(p)) => bail!(
+            "--preset {p} goes with a module ({}), not {target:?}",
+            MODULES.join(", ")
+        ),
+    }
 }
 
 /// The configuration a preset name or a file gives.
@@ -39,6 +61,9 @@ pub fn load_config(preset: Option<&str>, file: Option<&PathBuf>) -> Result<TaskC
     }
     let name = preset.unwrap_or("point-mass");
     let Some((_, text)) = PRESETS.iter().find(|(n, _)| *n == name) else {
+        if let Some(module) = MODULES.iter().find(|m| name.starts_with(&format!("{m}-"))) {
+            bail!("no preset {name:?}: the learned {module} cannot be trained yet (trainable: planner)");
+        }
         let names: Vec<&str> = PRESETS.iter().map(|(n, _)| *n).collect();
         bail!("unknown preset {name:?}; available: {}", names.join(", "));
     };
@@ -56,7 +81,11 @@ pub fn run(args: Args) -> Result<()> {
             (run.load_config::<TaskConfig>()?, run, true)
         }
         None => {
-            let config = load_config(args.preset.as_deref(), args.config.as_ref())?;
+            let name = match &args.target {
+                Some(t) => Some(preset_name(t, args.preset.as_deref())?),
+                None => None,
+            };
+            let config = load_config(name.as_deref(), args.config.as_ref())?;
             (config, RunDir::create(&args.run_dir)?, false)
         }
     };
@@ -105,6 +134,12 @@ mod tests {
             }
         ));
         assert_eq!(sk.train.learner.hidden, vec![128, 128]);
+        let pl = load_config(Some(&preset_name("planner", None).unwrap()), None).unwrap();
+        assert!(matches!(pl.task, Task::Planner { .. }));
+        assert_eq!(pl.eval_episodes, 1000);
+        assert!(preset_name("point-mass", Some("cpu")).is_err());
+        let no = load_config(Some(&preset_name("controller", None).unwrap()), None).unwrap_err();
+        assert!(no.to_string().contains("cannot be trained yet"), "{no}");
         let e = TaskConfig::from_toml("[task]\nkind = \"point-mass\"\nbogus = 1\n", "x.toml").unwrap_err();
         assert!(e.to_string().contains("x.toml"), "{e}");
     }

@@ -132,7 +132,7 @@ fn bad_input_is_an_error_message_not_a_panic() {
     let e = mujoban_fails(&["eval", "--episodes", "1", "--planner", "magic"], &dir);
     assert!(e.contains("oracle, learned"), "{e}");
     let e = mujoban_fails(&["eval", "--episodes", "1", "--controller", "learned"], &dir);
-    assert!(e.contains("mujoban train controller"), "{e}");
+    assert!(e.contains("controller is not built yet"), "{e}");
 }
 
 #[test]

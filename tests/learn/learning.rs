@@ -5,9 +5,9 @@
 //! Every figure printed is asserted. Evaluations use seeds with bit 63 set, which training
 //! never draws.
 
-use burn::module::{Module, ModuleVisitor, Param};
+use super::params;
 use burn::prelude::*;
-use mujoban_learn::env::{ActionSpace, BatchEnv, FakeEnv, PointMass, PointMassConfig, SokobanBatch};
+use mujoban_learn::env::{ActionSpace, FakeEnv, PointMass, PointMassConfig, SokobanBatch, VecTask};
 use mujoban_learn::mpo::{Duals, MpoConfig};
 use mujoban_learn::replay::RateLimiterConfig;
 use mujoban_learn::run::{CheckpointReader, Metric, RunDir, StopFlag, plot, read_metrics};
@@ -275,19 +275,6 @@ fn discrete_mpo_learns_the_fake_env() {
     let per_step = r.mean_return / r.mean_length;
     println!("fake env: reward per step {per_step:.3} (random 0.2)");
     assert!(per_step >= 0.95, "reward per step {per_step:.3}, want >= 0.95");
-}
-
-/// Every float parameter of a module, in visiting order.
-fn params<M: Module>(m: &M) -> Vec<Vec<f32>> {
-    struct Collect(Vec<Vec<f32>>);
-    impl ModuleVisitor for Collect {
-        fn visit_float<const D: usize>(&mut self, p: &Param<Tensor<D>>) {
-            self.0.push(p.val().into_data().try_to_vec::<f32>().unwrap());
-        }
-    }
-    let mut c = Collect(Vec::new());
-    m.visit(&mut c);
-    c.0
 }
 
 /// The networks and duals of the latest checkpoint in `run` (as parameter values) and the

@@ -71,7 +71,7 @@ impl ActionSpace {
     }
 }
 
-/// What a [`BatchEnv`] observes and accepts.
+/// What a [`VecTask`] observes and accepts.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EnvSpec {
     /// Values per observation row.
@@ -109,8 +109,10 @@ impl BatchStep {
     }
 }
 
-/// A batch of environment slots stepped together.
-pub trait BatchEnv {
+/// A batch of low-dimensional task slots stepped together (flat `f32` observations and
+/// actions), what the MPO training loop drives. Not `mujoban_sim::BatchEnv`, the physical
+/// world's batched env with its rich `Batch` observation.
+pub trait VecTask {
     /// Observation and action layout.
     fn spec(&self) -> EnvSpec;
 
@@ -130,7 +132,7 @@ pub trait BatchEnv {
         None
     }
 
-    /// Restores a state from [`BatchEnv::save_state`].
+    /// Restores a state from [`VecTask::save_state`].
     fn load_state(&mut self, _state: &[u8]) -> Result<()> {
         Err(crate::error::Error::Env(
             "this environment cannot restore a snapshot".into(),

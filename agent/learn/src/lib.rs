@@ -11,10 +11,12 @@
 //! - [`mpo`]: MPO losses (continuous and discrete) as pure functions.
 //! - [`replay`]: transition and sequence replay with a rate limiter.
 //! - [`run`]: run folders, checkpoints, metrics and plots.
-//! - [`env`]: the batched environment trait the training loop drives, with a point-mass task,
+//! - [`env`]: the batched task trait the training loop drives ([`env::VecTask`]), with a point-mass task,
 //!   abstract Sokoban and a fake env for tests.
 //! - [`train`]: MPO learners (continuous and discrete), the actor and the deterministic
 //!   single-threaded actor-learner loop with checkpoints and resume.
+//! - [`planner`]: the learned planner's training (DAgger from the solver), model folder and
+//!   greedy play.
 //! - [`rng`]: the seeded generator whose position checkpoints save.
 
 pub mod backend;
@@ -22,6 +24,7 @@ pub mod env;
 pub mod error;
 pub mod mpo;
 pub mod nn;
+pub mod planner;
 pub mod replay;
 pub mod rng;
 pub mod run;

@@ -25,4 +25,4 @@ pub use folder::RunDir;
 pub use metrics::{Metric, MetricsLine, MetricsWriter, read_metrics};
 pub use plot::plot;
 pub use progress::Progress;
-pub use schedule::{CheckpointSchedule, StopFlag};
+pub use schedule::{CheckpointSchedule, StopFlag, TrainingLoop, drive};

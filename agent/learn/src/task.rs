@@ -6,8 +6,10 @@
 //! and discrete MPO on the abstract Sokoban env. The learned controller, planner and
 //! perception get their own tasks with their issues.
 
-use crate::env::{ActionSpace, BatchEnv, PointMass, PointMassConfig, SokobanBatch};
+use crate::env::{ActionSpace, PointMass, PointMassConfig, SokobanBatch, VecTask};
 use crate::error::{Error, Result};
+use crate::nn::DrcConfig;
+use crate::planner::{DaggerConfig, DaggerCounters, DaggerTrainer, Greedy, GreedyEval, evaluate_greedy};
 use crate::run::{RunDir, StopFlag, plot};
 use crate::train::{
     ContinuousLearner, Counters, DiscreteLearner, EvalResult, Learner, TrainConfig, Trainer, evaluate,
@@ -38,6 +40,18 @@ pub enum Task {
         /// Slots stepped together (default 16).
         #[serde(default = "sixteen")]
         batch: usize,
+    },
+    /// The learned planner, stage 1 of the `cpu` recipe: a DRC cloned from the solver with
+    /// DAgger on generated levels (teacher-guided; not the paper's MPO from scratch). The
+    /// greedy planner is evaluated on `eval_episodes` held-out levels at the end and saved as
+    /// a model folder (`model/` in the run folder). The `[train]` (MPO) section does not apply.
+    Planner {
+        /// The network (default DRC(3, 3) with the paper's widths).
+        #[serde(default)]
+        net: DrcConfig,
+        /// The DAgger stage.
+        #[serde(default)]
+        dagger: DaggerConfig,
     },
 }
 
@@ -104,6 +118,7 @@ pub fn train_task(config: &TaskConfig, run: RunDir, resume: bool, stop: &StopFla
     };
     let dev = Device::flex();
     match &config.task {
+        Task::Planner { net, dagger } => train_planner(&config, net, dagger, run, resume, stop),
         Task::PointMass { env } => {
             let make = || PointMass::new(*env);
             let spec = make()?.spec();
@@ -153,7 +168,72 @@ pub fn train_task(config: &TaskConfig, run: RunDir, resume: bool, stop: &StopFla
     }
 }
 
-fn finish<E: BatchEnv, L: Learner>(
+/// The folder inside a planner run where the final network is saved.
+pub const MODEL_DIR: &str = "model";
+
+fn train_planner(
+    config: &TaskConfig,
+    net: &DrcConfig,
+    dagger: &DaggerConfig,
+    run: RunDir,
+    resume: bool,
+    stop: &StopFlag,
+) -> Result<TaskReport> {
+    if config.train != TrainConfig::default() {
+        return Err(Error::Config {
+            field: "train",
+            value: "a [train] section".into(),
+            reason: "the planner task trains with [task.dagger]; its MPO fine-tuning stage is not built yet",
+        });
+    }
+    // The untrained network of this seed, for the "before" figure (also on resume).
+    let untrained = DaggerTrainer::new(dagger.clone(), net.clone(), None)?.net();
+    let mut trainer = if resume {
+        DaggerTrainer::resume(dagger.clone(), net.clone(), run.clone())?
+    } else {
+        DaggerTrainer::new(dagger.clone(), net.clone(), Some(run.clone()))?
+    };
+    let before = evaluate_greedy(
+        &untrained,
+        dagger.difficulty,
+        config.eval_episodes as usize,
+        dagger.max_steps,
+        Greedy::Any,
+    )?;
+    let counters: DaggerCounters = trainer.run(u64::MAX, stop)?;
+    if !stop.is_raised() {
+        trainer.eval_and_log()?;
+        trainer.checkpoint()?;
+    }
+    let model = trainer.net();
+    model.save(&run.root().join(MODEL_DIR))?;
+    let after = evaluate_greedy(
+        &model,
+        dagger.difficulty,
+        config.eval_episodes as usize,
+        dagger.max_steps,
+        Greedy::Any,
+    )?;
+    let eval = |e: GreedyEval| EvalResult {
+        episodes: e.levels as u64,
+        mean_return: e.mean_return,
+        success_rate: e.solved,
+        mean_length: e.mean_steps,
+    };
+    Ok(TaskReport {
+        counters: Counters {
+            env_steps: counters.env_steps,
+            learner_steps: counters.learner_steps,
+            episodes: counters.episodes,
+            wall_s: counters.wall_s,
+        },
+        before: eval(before),
+        after: eval(after),
+        curves: plot(&run)?,
+    })
+}
+
+fn finish<E: VecTask, L: Learner>(
     config: &TaskConfig,
     run: RunDir,
     resume: bool,

@@ -1,6 +1,6 @@
 //! Training: MPO learners for continuous ([`ContinuousLearner`]) and discrete
 //! ([`DiscreteLearner`]) actions, the policies actors act with, and the actor-learner loop
-//! ([`Trainer`]) over any [`BatchEnv`](crate::env::BatchEnv).
+//! ([`Trainer`]) over any [`VecTask`](crate::env::VecTask).
 //!
 //! The parts, as in Acme: the **actor** steps the env batch with a policy snapshot (on the
 //! plain device, no autodiff) and writes n-step transitions to the **replay** through an
@@ -15,7 +15,7 @@ mod config;
 mod continuous;
 mod discrete;
 mod eval;
-mod nets;
+pub(crate) mod nets;
 mod trainer;
 
 pub use config::{LearnerConfig, TrainConfig};

@@ -45,6 +45,11 @@ impl Solver {
         }
     }
 
+    /// The grid the tables were computed for.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
     /// Lower bound on the pushes left from `boxes`, or `None` if some box can reach no
     /// target in any matching.
     fn bound(&self, matcher: &mut Matcher, boxes: &[usize]) -> Option<u32> {

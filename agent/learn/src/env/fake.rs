@@ -4,7 +4,7 @@
 //! 0; continuous: reward `-(a - c)^2` summed over dimensions with `c` the cue scaled to
 //! `[-1, 1]`). A learner that beats the random policy on it learns from observations.
 
-use super::{ActionSpace, BatchEnv, BatchStep, EnvSpec};
+use super::{ActionSpace, BatchStep, EnvSpec, VecTask};
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 
@@ -61,7 +61,7 @@ impl FakeEnv {
     }
 }
 
-impl BatchEnv for FakeEnv {
+impl VecTask for FakeEnv {
     fn spec(&self) -> EnvSpec {
         EnvSpec {
             obs_dim: self.cues,

@@ -5,7 +5,7 @@
 //!
 //! Observation (4): position x, y and the goal's offset from it, dx, dy; all in `[-2, 2]`.
 
-use super::{ActionSpace, BatchEnv, BatchStep, EnvSpec};
+use super::{ActionSpace, BatchStep, EnvSpec, VecTask};
 use crate::error::{Error, Result};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -79,7 +79,7 @@ impl PointMass {
     }
 }
 
-impl BatchEnv for PointMass {
+impl VecTask for PointMass {
     fn spec(&self) -> EnvSpec {
         EnvSpec {
             obs_dim: 4,

@@ -4,7 +4,7 @@
 //! here rather than in `SokobanEnv`, so that a snapshot (the position as a level, plus the
 //! step count) restores a slot exactly.
 
-use super::{ActionSpace, BatchEnv, BatchStep, EnvSpec};
+use super::{ActionSpace, BatchStep, EnvSpec, VecTask};
 use crate::error::{Error, Result};
 use mujoban_levels::encoding::CHANNELS;
 use mujoban_levels::{Action, Level, LevelSource, RewardConfig, SokobanEnv, SokobanEnvConfig};
@@ -74,7 +74,7 @@ impl SokobanBatch {
     }
 }
 
-impl BatchEnv for SokobanBatch {
+impl VecTask for SokobanBatch {
     fn spec(&self) -> EnvSpec {
         EnvSpec {
             obs_dim: self.obs_dim,

@@ -50,11 +50,19 @@ pub enum Metric {
     EnvStepsPerS,
     /// Learner steps per second of wall time since the last log.
     LearnerStepsPerS,
+    /// Cross-entropy of the policy against the teacher's labels (imitation, DAgger).
+    LossImitation,
+    /// Share of labelled states where the policy's greedy action is one the teacher names.
+    TeacherAgreement,
+    /// Share of actor steps on which the teacher's action was executed (DAgger's beta).
+    TeacherShare,
+    /// Share of finished training episodes that ended in a deadlock (no solution left).
+    Deadlock,
 }
 
 impl Metric {
     /// Every metric, in the order plots draw them.
-    pub const ALL: [Metric; 20] = [
+    pub const ALL: [Metric; 24] = [
         Metric::EpisodeReturn,
         Metric::EpisodeLength,
         Metric::Success,
@@ -75,6 +83,10 @@ impl Metric {
         Metric::GradNormPolicy,
         Metric::EnvStepsPerS,
         Metric::LearnerStepsPerS,
+        Metric::LossImitation,
+        Metric::TeacherAgreement,
+        Metric::TeacherShare,
+        Metric::Deadlock,
     ];
 
     /// The name in the JSON lines.
@@ -100,6 +112,10 @@ impl Metric {
             Metric::GradNormPolicy => "grad_norm_policy",
             Metric::EnvStepsPerS => "env_steps_per_s",
             Metric::LearnerStepsPerS => "learner_steps_per_s",
+            Metric::LossImitation => "loss_imitation",
+            Metric::TeacherAgreement => "teacher_agreement",
+            Metric::TeacherShare => "teacher_share",
+            Metric::Deadlock => "deadlock",
         }
     }
 

@@ -55,6 +55,39 @@ impl CheckpointSchedule {
     }
 }
 
+/// A turn-based training loop (the MPO trainer, the planner's DAgger trainer): each turn is an
+/// actor step or a learner step, chosen from counters only.
+pub trait TrainingLoop {
+    /// Env steps taken so far.
+    fn env_steps(&self) -> u64;
+    /// Whether the loop has a run folder to checkpoint into.
+    fn has_run(&self) -> bool;
+    /// The loop's checkpoint clock.
+    fn schedule(&mut self) -> &mut CheckpointSchedule;
+    /// Writes a checkpoint into the run folder.
+    fn save_checkpoint(&mut self) -> crate::error::Result<()>;
+    /// One turn.
+    fn turn(&mut self) -> crate::error::Result<()>;
+}
+
+/// Runs `l` until `until` env steps or until `stop` is raised; with a run folder it
+/// checkpoints when the schedule is due and when stopped.
+pub fn drive(l: &mut impl TrainingLoop, until: u64, stop: &StopFlag) -> crate::error::Result<()> {
+    while l.env_steps() < until {
+        if stop.is_raised() {
+            if l.has_run() {
+                l.save_checkpoint()?;
+            }
+            break;
+        }
+        if l.has_run() && l.schedule().due() {
+            l.save_checkpoint()?;
+        }
+        l.turn()?;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,7 +1,7 @@
 //! Evaluation: greedy episodes on evaluation seeds (bit 63 set), never used in training.
 
 use super::Policy;
-use crate::env::{BatchEnv, BatchStep, eval_seed};
+use crate::env::{BatchStep, VecTask, eval_seed};
 use crate::error::Result;
 use crate::rng::SeededRng;
 
@@ -21,7 +21,7 @@ pub struct EvalResult {
 /// Runs `episodes` greedy episodes of `policy` on `env`, with evaluation seeds
 /// `eval_seed(first .. first + episodes)`. Slots run rounds of one episode each; a slot whose
 /// episode ended keeps stepping until its round is over, its results ignored.
-pub fn evaluate<E: BatchEnv, P: Policy>(
+pub fn evaluate<E: VecTask, P: Policy>(
     env: &mut E,
     policy: &P,
     episodes: u64,

@@ -9,13 +9,13 @@
 //! run continues bit for bit.
 
 use super::{Learner, Policy, TrainConfig};
-use crate::env::{BatchEnv, BatchStep, train_seed};
+use crate::env::{BatchStep, VecTask, train_seed};
 use crate::error::{Error, Result};
 use crate::replay::{NStepAdder, TransitionReplay, TransitionSpec};
 use crate::rng::{RngState, SeededRng};
 use crate::run::{
     CheckpointReader, CheckpointSchedule, CheckpointWriter, Metric, MetricsLine, MetricsWriter, Progress,
-    RunDir, StopFlag,
+    RunDir, StopFlag, TrainingLoop, drive,
 };
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -57,7 +57,7 @@ struct ActorState {
 }
 
 /// The actor-learner loop over an env batch `E` and a learner `L`.
-pub struct Trainer<E: BatchEnv, L: Learner> {
+pub struct Trainer<E: VecTask, L: Learner> {
     config: TrainConfig,
     env: E,
     learner: L,
@@ -80,7 +80,7 @@ pub struct Trainer<E: BatchEnv, L: Learner> {
     wall_before: f64,
 }
 
-impl<E: BatchEnv, L: Learner> Trainer<E, L> {
+impl<E: VecTask, L: Learner> Trainer<E, L> {
     /// A new run at step 0: every slot starts an episode. With a run folder, metrics and
     /// checkpoints go there; the caller saves the resolved config into it first
     /// ([`RunDir::save_config`]), and a folder that already has a checkpoint is refused.
@@ -196,30 +196,7 @@ impl<E: BatchEnv, L: Learner> Trainer<E, L> {
     /// `stop` is raised; with a run folder it checkpoints every `checkpoint_minutes` and when
     /// stopped. Returns the counters.
     pub fn run(&mut self, until: u64, stop: &StopFlag) -> Result<Counters> {
-        let until = until.min(self.config.env_steps);
-        while self.counters.env_steps < until {
-            if stop.is_raised() {
-                if self.run.is_some() {
-                    self.checkpoint()?;
-                }
-                break;
-            }
-            if self.run.is_some() && self.schedule.due() {
-                self.checkpoint()?;
-            }
-            let b = self.learner.batch_size();
-            if self.replay.limiter().can_sample(b) {
-                self.learn()?;
-            } else if self.replay.limiter().can_insert() {
-                self.act()?;
-            } else {
-                return Err(Error::Config {
-                    field: "limiter",
-                    value: format!("{:?}", self.replay.limiter()),
-                    reason: "neither inserting nor sampling is allowed",
-                });
-            }
-        }
+        drive(self, until.min(self.config.env_steps), stop)?;
         if let Some(p) = &self.progress {
             p.finish();
         }
@@ -229,6 +206,22 @@ impl<E: BatchEnv, L: Learner> Trainer<E, L> {
 
     fn wall(&self) -> f64 {
         self.wall_before + self.session.elapsed().as_secs_f64()
+    }
+
+    /// A learner step when the rate limiter lets the learner sample, else an actor step.
+    fn turn(&mut self) -> Result<()> {
+        let b = self.learner.batch_size();
+        if self.replay.limiter().can_sample(b) {
+            self.learn()
+        } else if self.replay.limiter().can_insert() {
+            self.act()
+        } else {
+            Err(Error::Config {
+                field: "limiter",
+                value: format!("{:?}", self.replay.limiter()),
+                reason: "neither inserting nor sampling is allowed",
+            })
+        }
     }
 
     fn learn(&mut self) -> Result<()> {
@@ -402,5 +395,27 @@ impl<E: BatchEnv, L: Learner> Trainer<E, L> {
     /// The replay.
     pub fn replay(&self) -> &TransitionReplay {
         &self.replay
+    }
+}
+
+impl<E: VecTask, L: Learner> TrainingLoop for Trainer<E, L> {
+    fn env_steps(&self) -> u64 {
+        self.counters.env_steps
+    }
+
+    fn has_run(&self) -> bool {
+        self.run.is_some()
+    }
+
+    fn schedule(&mut self) -> &mut CheckpointSchedule {
+        &mut self.schedule
+    }
+
+    fn save_checkpoint(&mut self) -> Result<()> {
+        self.checkpoint().map(|_| ())
+    }
+
+    fn turn(&mut self) -> Result<()> {
+        Trainer::turn(self)
     }
 }

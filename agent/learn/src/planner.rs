@@ -1,0 +1,18 @@
+//! The learned planner (issue 12): a DRC on the abstract state choosing the next instruction.
+//!
+//! - [`teacher`]: the solver's labels (best moves, or "unsolvable").
+//! - [`dataset`]: the aggregated DAgger dataset.
+//! - [`dagger`]: stage 1 of the `cpu` recipe, behaviour cloning from the solver with DAgger.
+//! - [`net`]: the trained network as a model folder, acting greedily.
+//! - [`play`]: greedy play in the abstract game, one attempt per level.
+
+pub mod dagger;
+pub mod dataset;
+pub mod net;
+pub mod play;
+pub mod teacher;
+
+pub use dagger::{DaggerConfig, DaggerCounters, DaggerTrainer, GreedyEval, evaluate_greedy};
+pub use net::{Greedy, PlannerNet};
+pub use play::{PlayResult, play_greedy};
+pub use teacher::{Label, Teacher};

@@ -1,0 +1,677 @@
+//! Stage 1 of the planner's `cpu` recipe: behaviour cloning from the solver with DAgger, in
+//! the abstract game on generated levels (a teacher-guided start, not the paper's MPO from
+//! scratch).
+//!
+//! Actors play `envs` levels at once. On every visited position the [`Teacher`] gives its
+//! label; the position and label go into the aggregated [`Dataset`], and the action executed
+//! is the teacher's with probability beta (decaying linearly to 0 over `teacher_decay_steps`
+//! env steps), otherwise the student's greedy action (or, with probability `explore`, a random
+//! move). An episode ends when the level is solved, at `max_steps`, or when the teacher finds
+//! the position unsolvable (a deadlock). The learner minimises the cross-entropy of the DRC's
+//! policy against the labels on uniform samples of the dataset, `samples_per_insert` samples
+//! per inserted label.
+//!
+//! The loop is single-threaded and decides between acting and learning from counters only,
+//! so a run is a function of its seed; a checkpoint holds the network, the optimiser, the
+//! dataset, the generator, the envs and the counters, so a resumed run continues bit for bit.
+
+use super::dataset::Dataset;
+use super::net::{Greedy, PlannerNet};
+use super::play::play_greedy;
+use super::teacher::{Label, Teacher};
+use crate::env::{eval_seed, train_seed};
+use crate::error::{Error, Result};
+use crate::nn::input::abstract_states;
+use crate::nn::{Drc, DrcConfig};
+use crate::rng::{RngState, SeededRng};
+use crate::run::{
+    CheckpointReader, CheckpointSchedule, CheckpointWriter, Metric, MetricsLine, MetricsWriter, Progress,
+    RunDir, StopFlag, TrainingLoop, drive,
+};
+use crate::train::nets::seeded_init;
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::prelude::*;
+use burn::tensor::activation::log_softmax;
+use mujoban_levels::encoding::CHANNELS;
+use mujoban_levels::solver::Solver;
+use mujoban_levels::{Action, Difficulty, Level, SokobanEnv, SokobanEnvConfig};
+use rand::Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Settings of the DAgger stage; every field has a default.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DaggerConfig {
+    /// Seed of the network's initialisation, the training levels and every random choice
+    /// (default 1).
+    pub seed: u64,
+    /// Difficulty of the generated training levels (default Hard, the paper's distribution).
+    pub difficulty: Difficulty,
+    /// Levels played at once (default 64).
+    pub envs: usize,
+    /// Step limit of an episode, planner steps (default 120, as Boxoban).
+    pub max_steps: u32,
+    /// Env steps of the stage (default 2,000,000).
+    pub env_steps: u64,
+    /// Push states the teacher may expand per question (default 200,000; a node budget, so
+    /// labels never depend on the machine's speed).
+    pub teacher_nodes: usize,
+    /// Env steps over which beta, the teacher's share of executed actions, falls linearly from
+    /// 1 to 0 (default 200,000).
+    pub teacher_decay_steps: u64,
+    /// Share of the student's steps replaced by a random move (default 0.05).
+    pub explore: f64,
+    /// Labels kept (the oldest are overwritten; default 1,000,000).
+    pub dataset_capacity: usize,
+    /// Labels collected before the first learner step (default 5,000).
+    pub min_dataset: usize,
+    /// Learner samples per inserted label (default 4).
+    pub samples_per_insert: f64,
+    /// Learner batch size (default 128).
+    pub batch_size: usize,
+    /// Adam learning rate (default 5e-4).
+    pub lr: f64,
+    /// Learner steps between greedy evaluations (raw argmax, [`Greedy::Any`]) on held-out
+    /// levels (default 2,000).
+    pub eval_every: u64,
+    /// Held-out levels of each evaluation (evaluation seeds, bit 63 set; default 200).
+    pub eval_levels: usize,
+    /// Learner steps between metrics lines (default 100).
+    pub log_every: u64,
+    /// Minutes between checkpoints (default 5).
+    pub checkpoint_minutes: f64,
+    /// Checkpoints kept (default 2).
+    pub keep_checkpoints: usize,
+    /// Show a progress bar (default true).
+    pub progress: bool,
+}
+
+impl Default for DaggerConfig {
+    fn default() -> Self {
+        DaggerConfig {
+            seed: 1,
+            difficulty: Difficulty::Hard,
+            envs: 64,
+            max_steps: 120,
+            env_steps: 2_000_000,
+            teacher_nodes: 200_000,
+            teacher_decay_steps: 200_000,
+            explore: 0.05,
+            dataset_capacity: 1_000_000,
+            min_dataset: 5_000,
+            samples_per_insert: 4.0,
+            batch_size: 128,
+            lr: 5e-4,
+            eval_every: 2_000,
+            eval_levels: 200,
+            log_every: 100,
+            checkpoint_minutes: 5.0,
+            keep_checkpoints: 2,
+            progress: true,
+        }
+    }
+}
+
+impl DaggerConfig {
+    /// Checks ranges.
+    pub fn validate(&self) -> Result<()> {
+        let positive = [
+            ("dagger.envs", self.envs as u64),
+            ("dagger.max_steps", self.max_steps as u64),
+            ("dagger.teacher_nodes", self.teacher_nodes as u64),
+            ("dagger.dataset_capacity", self.dataset_capacity as u64),
+            ("dagger.batch_size", self.batch_size as u64),
+            ("dagger.eval_every", self.eval_every),
+            ("dagger.log_every", self.log_every),
+            ("dagger.keep_checkpoints", self.keep_checkpoints as u64),
+        ];
+        for (field, v) in positive {
+            if v == 0 {
+                return Err(Error::Config {
+                    field,
+                    value: "0".into(),
+                    reason: "must be positive",
+                });
+            }
+        }
+        let unit = [("dagger.explore", self.explore)];
+        for (field, v) in unit {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(Error::Config {
+                    field,
+                    value: v.to_string(),
+                    reason: "must be in [0, 1]",
+                });
+            }
+        }
+        let pos = [
+            ("dagger.samples_per_insert", self.samples_per_insert),
+            ("dagger.lr", self.lr),
+            ("dagger.checkpoint_minutes", self.checkpoint_minutes),
+        ];
+        for (field, v) in pos {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(Error::Config {
+                    field,
+                    value: v.to_string(),
+                    reason: "must be positive and finite",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Beta after `env_steps`.
+    pub fn teacher_share(&self, env_steps: u64) -> f64 {
+        if self.teacher_decay_steps == 0 {
+            return 0.0;
+        }
+        (1.0 - env_steps as f64 / self.teacher_decay_steps as f64).max(0.0)
+    }
+}
+
+/// Counters of a DAgger run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DaggerCounters {
+    /// Env (planner) steps taken.
+    pub env_steps: u64,
+    /// Learner (gradient) steps taken.
+    pub learner_steps: u64,
+    /// Episodes started (the seed index of the next one).
+    pub episodes: u64,
+    /// Teacher questions asked (labels and deadlock checks).
+    pub labels: u64,
+    /// Wall time of the run, seconds, over all sessions.
+    pub wall_s: f64,
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+struct Window {
+    episodes: u64,
+    solved: u64,
+    deadlocked: u64,
+    lengths: f64,
+    loss: f64,
+    agreement: f64,
+    learner: u64,
+    env_steps_at: u64,
+    learner_steps_at: u64,
+    wall_at: f64,
+}
+
+#[derive(Serialize, Deserialize)]
+struct Slot {
+    level: String,
+    steps: u32,
+}
+
+#[derive(Serialize, Deserialize)]
+struct Saved {
+    counters: DaggerCounters,
+    window: Window,
+    rng: RngState,
+    slots: Vec<Slot>,
+}
+
+/// The result of a greedy evaluation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct GreedyEval {
+    /// Levels played.
+    pub levels: usize,
+    /// Share solved.
+    pub solved: f64,
+    /// Mean steps of the solved ones.
+    pub mean_steps_solved: f64,
+    /// Mean steps of all attempts.
+    pub mean_steps: f64,
+    /// Mean undiscounted return (`RewardConfig::default()`).
+    pub mean_return: f64,
+}
+
+/// Greedy evaluation of `net` on `levels` held-out generated levels of `difficulty`
+/// (evaluation seeds `eval_seed(0..levels)`).
+pub fn evaluate_greedy(
+    net: &PlannerNet,
+    difficulty: Difficulty,
+    levels: usize,
+    max_steps: u32,
+    greedy: Greedy,
+) -> Result<GreedyEval> {
+    let set: Vec<Level> = (0..levels as u64)
+        .map(|i| mujoban_levels::generate(difficulty, eval_seed(i)))
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|e| Error::Env(e.to_string()))?;
+    let results = play_greedy(net, &set, max_steps, 256, greedy)?;
+    let solved: Vec<_> = results.iter().filter(|r| r.solved).collect();
+    Ok(GreedyEval {
+        levels,
+        solved: solved.len() as f64 / levels.max(1) as f64,
+        mean_steps_solved: solved.iter().map(|r| r.steps as f64).sum::<f64>() / solved.len().max(1) as f64,
+        mean_steps: results.iter().map(|r| r.steps as f64).sum::<f64>() / levels.max(1) as f64,
+        mean_return: results.iter().map(|r| r.reward as f64).sum::<f64>() / levels.max(1) as f64,
+    })
+}
+
+/// The DAgger trainer: network, optimiser, dataset, actors and the run folder.
+pub struct DaggerTrainer {
+    config: DaggerConfig,
+    net_config: DrcConfig,
+    device: Device,
+    model: Drc,
+    opt: ModuleOptimizer,
+    teacher: Teacher,
+    dataset: Dataset,
+    rng: SeededRng,
+    envs: Vec<SokobanEnv>,
+    solvers: Vec<Solver>,
+    counters: DaggerCounters,
+    window: Window,
+    run: Option<RunDir>,
+    metrics: Option<MetricsWriter>,
+    schedule: CheckpointSchedule,
+    progress: Option<Progress>,
+    session: Instant,
+    wall_before: f64,
+}
+
+impl DaggerTrainer {
+    /// A new run (in `run`, if given: it must hold no checkpoint yet).
+    pub fn new(config: DaggerConfig, net_config: DrcConfig, run: Option<RunDir>) -> Result<DaggerTrainer> {
+        config.validate()?;
+        net_config.validate()?;
+        if net_config.input_channels != CHANNELS || net_config.actions != Action::COUNT {
+            return Err(Error::Config {
+                field: "net",
+                value: format!(
+                    "{} channels, {} actions",
+                    net_config.input_channels, net_config.actions
+                ),
+                reason: "the planner reads the 4-channel abstract state and emits the 5 actions",
+            });
+        }
+        if let Some(r) = &run
+            && CheckpointReader::latest(r)?.is_some()
+        {
+            return Err(Error::Checkpoint {
+                what: r.root().display().to_string(),
+                reason: "this run already has checkpoints; resume it instead".into(),
+            });
+        }
+        let device = Device::flex().autodiff();
+        let model = seeded_init(
+            &device,
+            config.seed,
+            || net_config.init(&device),
+            |m, touch| m.visit(touch),
+        )?;
+        let [h, w] = net_config.grid;
+        let placeholder = SokobanEnv::new(
+            mujoban_levels::LevelSource::Fixed(std::sync::Arc::new(
+                mujoban_levels::generate(Difficulty::Easy, 0)
+                    .and_then(|l| Ok(l.padded(w, h)?))
+                    .map_err(|e| Error::Env(e.to_string()))?,
+            )),
+            SokobanEnvConfig {
+                max_steps: None,
+                ..SokobanEnvConfig::default()
+            },
+        )
+        .map_err(|e| Error::Env(e.to_string()))?;
+        let mut t = DaggerTrainer {
+            dataset: Dataset::new(h * w * CHANNELS, config.dataset_capacity)?,
+            teacher: Teacher::new(config.teacher_nodes),
+            rng: SeededRng::new(config.seed ^ 0xda66_e5),
+            solvers: Vec::new(),
+            envs: vec![placeholder; config.envs],
+            counters: DaggerCounters::default(),
+            window: Window::default(),
+            metrics: match &run {
+                Some(r) => Some(MetricsWriter::open(&r.metrics(), Some(0))?),
+                None => None,
+            },
+            schedule: CheckpointSchedule::every_minutes(config.checkpoint_minutes),
+            progress: config.progress.then(|| Progress::new(config.env_steps, 0)),
+            session: Instant::now(),
+            wall_before: 0.0,
+            opt: AdamConfig::new().init(),
+            model,
+            device,
+            net_config,
+            config,
+            run,
+        };
+        for slot in 0..t.envs.len() {
+            t.reset_slot(slot)?;
+        }
+        t.solvers = t.envs.iter().map(|e| Solver::new(e.grid())).collect();
+        Ok(t)
+    }
+
+    /// Continues the run saved in `run` from its latest checkpoint.
+    pub fn resume(config: DaggerConfig, net_config: DrcConfig, run: RunDir) -> Result<DaggerTrainer> {
+        let r = CheckpointReader::latest(&run)?.ok_or_else(|| Error::Checkpoint {
+            what: run.root().display().to_string(),
+            reason: "no checkpoint to resume from".into(),
+        })?;
+        let mut t = DaggerTrainer::new(config, net_config, None)?;
+        t.model = r.module("planner", t.model.clone())?;
+        t.opt = r.optimizer("planner_opt", AdamConfig::new().init())?;
+        let path = r.path("dataset.bin");
+        let file = std::fs::File::open(&path).map_err(|source| Error::Io { path, source })?;
+        t.dataset = Dataset::load(&mut std::io::BufReader::new(file))?;
+        let saved: Saved = r.json("dagger")?;
+        if saved.slots.len() != t.envs.len() {
+            return Err(Error::Checkpoint {
+                what: "dagger envs".into(),
+                reason: format!("{} saved, {} configured", saved.slots.len(), t.envs.len()),
+            });
+        }
+        for (i, s) in saved.slots.iter().enumerate() {
+            let level: Level = s.level.parse().map_err(|e| Error::Checkpoint {
+                what: format!("dagger env {i}"),
+                reason: format!("{e}"),
+            })?;
+            t.start(i, &level, s.steps);
+        }
+        t.counters = saved.counters;
+        t.window = saved.window;
+        t.rng = SeededRng::from_state(saved.rng);
+        t.wall_before = t.counters.wall_s;
+        t.metrics = Some(MetricsWriter::open(&run.metrics(), Some(r.step()))?);
+        t.progress = t
+            .config
+            .progress
+            .then(|| Progress::new(t.config.env_steps, t.counters.env_steps));
+        t.run = Some(run);
+        Ok(t)
+    }
+
+    /// The counters so far.
+    pub fn counters(&self) -> DaggerCounters {
+        DaggerCounters {
+            wall_s: self.wall(),
+            ..self.counters
+        }
+    }
+
+    /// The current network, for acting.
+    pub fn net(&self) -> PlannerNet {
+        PlannerNet::new(self.net_config.clone(), &self.model)
+    }
+
+    fn wall(&self) -> f64 {
+        self.wall_before + self.session.elapsed().as_secs_f64()
+    }
+
+    /// Puts `level` in `slot` at `steps` steps taken.
+    fn start(&mut self, slot: usize, level: &Level, steps: u32) {
+        let env = &mut self.envs[slot];
+        env.reset_to(level);
+        for _ in 0..steps {
+            // `SokobanEnv` counts its own steps; stays restore the count and move nothing.
+            env.step(Action::Stay);
+        }
+        if self.solvers.len() == self.envs.len() {
+            self.solvers[slot] = Solver::new(self.envs[slot].grid());
+        }
+    }
+
+    fn reset_slot(&mut self, slot: usize) -> Result<()> {
+        let [h, w] = self.net_config.grid;
+        let seed = train_seed(self.config.seed, self.counters.episodes);
+        self.counters.episodes += 1;
+        let level = mujoban_levels::generate(self.config.difficulty, seed)
+            .and_then(|l| Ok(l.padded(w, h)?))
+            .map_err(|e| Error::Env(e.to_string()))?;
+        self.start(slot, &level, 0);
+        Ok(())
+    }
+
+    /// Runs until `until` env steps (at most the budget) or until `stop` is raised (then
+    /// checkpoints).
+    pub fn run(&mut self, until: u64, stop: &StopFlag) -> Result<DaggerCounters> {
+        drive(self, until.min(self.config.env_steps), stop)?;
+        if let Some(p) = &self.progress {
+            p.finish();
+        }
+        Ok(self.counters())
+    }
+
+    /// A learner step while the dataset is big enough and the learner is behind
+    /// `samples_per_insert`, else an actor step.
+    fn turn(&mut self) -> Result<()> {
+        let may_learn = self.dataset.len() >= self.config.min_dataset.max(1)
+            && ((self.counters.learner_steps + 1) * self.config.batch_size as u64) as f64
+                <= self.config.samples_per_insert * self.dataset.inserted() as f64;
+        if may_learn { self.learn() } else { self.act() }
+    }
+
+    fn act(&mut self) -> Result<()> {
+        let b = self.envs.len();
+        let [h, w] = self.net_config.grid;
+        let cells = h * w * CHANNELS;
+        let mut obs = vec![0u8; b * cells];
+        for (env, row) in self.envs.iter().zip(obs.chunks_mut(cells)) {
+            env.write_observation(row);
+        }
+        let teacher = &self.teacher;
+        let labels: Vec<Label> = self
+            .envs
+            .par_iter()
+            .zip(&self.solvers)
+            .map(|(env, solver)| teacher.label(solver, env.state()))
+            .collect();
+        self.counters.labels += b as u64;
+        let student = self.net().greedy(&obs, b)?;
+        let beta = self.config.teacher_share(self.counters.env_steps);
+        for slot in 0..b {
+            let label = labels[slot];
+            if label == Label::Unsolvable {
+                self.window.episodes += 1;
+                self.window.deadlocked += 1;
+                self.window.lengths += self.envs[slot].steps() as f64;
+                self.reset_slot(slot)?;
+                continue;
+            }
+            let u: f64 = self.rng.random();
+            let action = match label {
+                Label::Actions(p) if u < beta => {
+                    let mut x: f32 = self.rng.random();
+                    let mut pick = label.best().expect("a label with actions");
+                    for (a, &pa) in Action::ALL.iter().zip(&p) {
+                        if pa > 0.0 && x < pa {
+                            pick = *a;
+                            break;
+                        }
+                        x -= pa;
+                    }
+                    pick
+                }
+                _ if u < beta + (1.0 - beta) * self.config.explore => Action::ALL[self.rng.below(4)],
+                _ => student[slot],
+            };
+            if let Label::Actions(p) = label {
+                self.dataset.push(&obs[slot * cells..(slot + 1) * cells], p)?;
+            }
+            let step = self.envs[slot].step(action);
+            self.counters.env_steps += 1;
+            if step.solved || self.envs[slot].steps() >= self.config.max_steps {
+                self.window.episodes += 1;
+                self.window.solved += step.solved as u64;
+                self.window.lengths += self.envs[slot].steps() as f64;
+                self.reset_slot(slot)?;
+            }
+        }
+        if let Some(p) = &self.progress {
+            p.update(
+                self.counters.env_steps,
+                format!(
+                    "{} labels, {} learner steps",
+                    self.dataset.inserted(),
+                    self.counters.learner_steps
+                ),
+            );
+        }
+        Ok(())
+    }
+
+    fn learn(&mut self) -> Result<()> {
+        let n = self.config.batch_size;
+        let [h, w] = self.net_config.grid;
+        let (mut states, mut targets) = (
+            Vec::with_capacity(n * h * w * CHANNELS),
+            Vec::with_capacity(n * 5),
+        );
+        self.dataset.sample(&mut self.rng, n, &mut states, &mut targets);
+        let x = abstract_states(&states, n, h, w, &self.device)?;
+        let t = Tensor::<2>::from_data(TensorData::new(targets.clone(), [n, Action::COUNT]), &self.device);
+        let logits = self.model.forward(x).logits;
+        let logp = log_softmax(logits.clone(), 1);
+        let loss = (t * logp).sum_dim(1).mean().neg();
+        let grads = loss.backward();
+        let grads = GradientsParams::from_grads(grads, &self.model);
+        self.model = self.opt.step(self.config.lr, self.model.clone(), grads);
+        let loss = loss.into_data().try_to_vec::<f32>().expect("float loss")[0] as f64;
+        let logits = logits.into_data().try_to_vec::<f32>().expect("float logits");
+        let agree = logits
+            .chunks(Action::COUNT)
+            .zip(targets.chunks(Action::COUNT))
+            .filter(|(l, t)| t[super::net::argmax(l).index()] > 0.0)
+            .count();
+        self.window.loss += loss;
+        self.window.agreement += agree as f64 / n as f64;
+        self.window.learner += 1;
+        self.counters.learner_steps += 1;
+        if self.counters.learner_steps.is_multiple_of(self.config.eval_every) {
+            self.eval_and_log()?;
+        } else if self.counters.learner_steps.is_multiple_of(self.config.log_every) {
+            self.log(None)?;
+        }
+        Ok(())
+    }
+
+    /// Evaluates the greedy policy on the held-out levels and writes a metrics line with it.
+    pub fn eval_and_log(&mut self) -> Result<GreedyEval> {
+        // The raw policy (argmax of all five logits), what the learner is shaping.
+        let e = evaluate_greedy(
+            &self.net(),
+            self.config.difficulty,
+            self.config.eval_levels,
+            self.config.max_steps,
+            Greedy::Any,
+        )?;
+        self.log(Some(e))?;
+        Ok(e)
+    }
+
+    fn log(&mut self, eval: Option<GreedyEval>) -> Result<()> {
+        let wall = self.wall();
+        let w = &mut self.window;
+        let mut line = MetricsLine {
+            learner_steps: self.counters.learner_steps,
+            env_steps: self.counters.env_steps,
+            wall_s: wall,
+            ..MetricsLine::default()
+        };
+        let v = &mut line.values;
+        if w.episodes > 0 {
+            let e = w.episodes as f64;
+            v.insert(Metric::Success, w.solved as f64 / e);
+            v.insert(Metric::Deadlock, w.deadlocked as f64 / e);
+            v.insert(Metric::EpisodeLength, w.lengths / e);
+        }
+        if w.learner > 0 {
+            v.insert(Metric::LossImitation, w.loss / w.learner as f64);
+            v.insert(Metric::TeacherAgreement, w.agreement / w.learner as f64);
+        }
+        if let Some(e) = eval {
+            v.insert(Metric::EvalSuccess, e.solved);
+            v.insert(Metric::EvalReturn, e.mean_return);
+        }
+        v.insert(
+            Metric::TeacherShare,
+            self.config.teacher_share(self.counters.env_steps),
+        );
+        let dt = wall - w.wall_at;
+        if dt > 0.0 {
+            v.insert(
+                Metric::EnvStepsPerS,
+                (self.counters.env_steps - w.env_steps_at) as f64 / dt,
+            );
+            v.insert(
+                Metric::LearnerStepsPerS,
+                (self.counters.learner_steps - w.learner_steps_at) as f64 / dt,
+            );
+        }
+        *w = Window {
+            env_steps_at: self.counters.env_steps,
+            learner_steps_at: self.counters.learner_steps,
+            wall_at: wall,
+            ..Window::default()
+        };
+        if let Some(m) = &mut self.metrics {
+            m.write(&line)?;
+        }
+        Ok(())
+    }
+
+    /// Writes a checkpoint now (needs a run folder).
+    pub fn checkpoint(&mut self) -> Result<()> {
+        let Some(run) = &self.run else {
+            return Err(Error::Checkpoint {
+                what: "dagger".into(),
+                reason: "no run folder".into(),
+            });
+        };
+        let c = CheckpointWriter::begin(run, self.counters.learner_steps)?;
+        c.module("planner", &self.model)?;
+        c.optimizer("planner_opt", &self.opt)?;
+        let mut bytes = Vec::new();
+        self.dataset.save(&mut bytes).map_err(|source| Error::Io {
+            path: c.path("dataset.bin"),
+            source,
+        })?;
+        c.bytes("dataset.bin", &bytes)?;
+        let saved = Saved {
+            counters: self.counters(),
+            window: self.window.clone(),
+            rng: self.rng.state(),
+            slots: self
+                .envs
+                .iter()
+                .map(|e| Slot {
+                    level: e.level().to_string(),
+                    steps: e.steps(),
+                })
+                .collect(),
+        };
+        c.json("dagger", &saved)?;
+        c.commit(self.config.keep_checkpoints)?;
+        Ok(())
+    }
+}
+
+impl TrainingLoop for DaggerTrainer {
+    fn env_steps(&self) -> u64 {
+        self.counters.env_steps
+    }
+
+    fn has_run(&self) -> bool {
+        self.run.is_some()
+    }
+
+    fn schedule(&mut self) -> &mut CheckpointSchedule {
+        &mut self.schedule
+    }
+
+    fn save_checkpoint(&mut self) -> Result<()> {
+        self.checkpoint()
+    }
+
+    fn turn(&mut self) -> Result<()> {
+        DaggerTrainer::turn(self)
+    }
+}

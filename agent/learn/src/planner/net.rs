@@ -1,0 +1,173 @@
+//! The learned planner's network as a deployable module: a [`Drc`] with its config, saved as a
+//! folder (`net.toml` + `weights.bpk`) and acting greedily on batches of abstract states.
+
+use crate::error::{Error, Result};
+use crate::nn::input::abstract_states;
+use crate::nn::{Drc, DrcConfig};
+use burn::module::Module;
+use burn::prelude::*;
+use mujoban_levels::rules::{self, Outcome};
+use mujoban_levels::{Action, Grid, State};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// File of the network's shape inside a model folder.
+pub const NET_FILE: &str = "net.toml";
+/// File of the weights inside a model folder (burnpack, float32).
+pub const WEIGHTS_FILE: &str = "weights.bpk";
+
+/// A planner network on a plain (inference) device.
+#[derive(Clone, Debug)]
+pub struct PlannerNet {
+    config: DrcConfig,
+    drc: Drc,
+    device: Device,
+}
+
+impl PlannerNet {
+    /// Wraps `drc` (built from `config`), moving it off autodiff for acting.
+    pub fn new(config: DrcConfig, drc: &Drc) -> PlannerNet {
+        PlannerNet {
+            config,
+            drc: drc.valid(),
+            device: Device::flex(),
+        }
+    }
+
+    /// The network's shape.
+    pub fn config(&self) -> &DrcConfig {
+        &self.config
+    }
+
+    /// Loads a model folder written by [`PlannerNet::save`].
+    pub fn load(dir: &Path) -> Result<PlannerNet> {
+        let net = dir.join(NET_FILE);
+        let text = std::fs::read_to_string(&net).map_err(|source| Error::Io {
+            path: net.clone(),
+            source,
+        })?;
+        let config: DrcConfig = toml::from_str(&text).map_err(|e| Error::Parse {
+            path: net,
+            reason: e.to_string(),
+        })?;
+        let device = Device::flex();
+        let weights = dir.join(WEIGHTS_FILE);
+        let drc = config
+            .init(&device)?
+            .try_load_file(&weights)
+            .map_err(|e| Error::Record {
+                path: weights,
+                reason: e.to_string(),
+            })?;
+        Ok(PlannerNet { config, drc, device })
+    }
+
+    /// Writes `net.toml` and `weights.bpk` into `dir` (created if missing), each atomically.
+    pub fn save(&self, dir: &Path) -> Result<()> {
+        std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        let text = toml::to_string(&self.config).map_err(|e| Error::Parse {
+            path: dir.join(NET_FILE),
+            reason: e.to_string(),
+        })?;
+        crate::run::write_atomic(&dir.join(NET_FILE), text.as_bytes())?;
+        let tmp = dir.join(format!(".{WEIGHTS_FILE}.tmp"));
+        self.drc.clone().save_file(&tmp).map_err(|e| Error::Record {
+            path: tmp.clone(),
+            reason: e.to_string(),
+        })?;
+        let dest = dir.join(WEIGHTS_FILE);
+        std::fs::rename(&tmp, &dest).map_err(|source| Error::Io { path: dest, source })
+    }
+
+    /// Policy logits for `batch` states given as 0/1 bytes `[B, H, W, 4]`
+    /// (`levels::encoding::encode`), flattened `[B * 5]` in `Action::ALL` order.
+    pub fn logits(&self, states: &[u8], batch: usize) -> Result<Vec<f32>> {
+        let [h, w] = self.config.grid;
+        let x = abstract_states(states, batch, h, w, &self.device)?;
+        Ok(self
+            .drc
+            .forward(x)
+            .logits
+            .into_data()
+            .try_to_vec::<f32>()
+            .expect("float logits"))
+    }
+
+    /// The greedy action of each of `batch` states (see [`PlannerNet::logits`]).
+    pub fn greedy(&self, states: &[u8], batch: usize) -> Result<Vec<Action>> {
+        let logits = self.logits(states, batch)?;
+        Ok(logits.chunks(Action::COUNT).map(argmax).collect())
+    }
+}
+
+/// How the greedy action is read from the logits.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Greedy {
+    /// The largest of the five logits, whatever it does (the raw policy).
+    Any,
+    /// The largest logit among the moves that change the position: moves into a wall or
+    /// against an immovable box, and stay, are skipped (stay only if nothing moves). The
+    /// shipped planner acts this way; it needs only the abstract state the planner reads.
+    #[default]
+    Legal,
+}
+
+/// The greedy action of one row of logits on the position `state` of `grid`.
+pub fn choose(logits: &[f32], grid: &Grid, state: &State, greedy: Greedy) -> Action {
+    match greedy {
+        Greedy::Any => argmax(logits),
+        Greedy::Legal => {
+            let mut best: Option<Action> = None;
+            for action in Action::ALL {
+                let mut next = *state;
+                let moves = !matches!(
+                    rules::apply(grid, &mut next, action),
+                    Outcome::Stayed | Outcome::Blocked
+                );
+                if moves && best.is_none_or(|b| logits[action.index()] > logits[b.index()]) {
+                    best = Some(action);
+                }
+            }
+            best.unwrap_or(Action::Stay)
+        }
+    }
+}
+
+/// The action of the largest logit (the first on ties).
+pub fn argmax(logits: &[f32]) -> Action {
+    let mut best = 0;
+    for (i, &v) in logits.iter().enumerate() {
+        if v > logits[best] {
+            best = i;
+        }
+    }
+    Action::from_index(best).expect("one logit per action")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mujoban_levels::Level;
+
+    #[test]
+    fn legal_greedy_skips_walls_blocked_boxes_and_stay() {
+        // East pushes a box into a box (blocked); stay is never chosen while something moves.
+        let level: Level = "######\n#    #\n# @$$#\n#  ..#\n######\n".parse().unwrap();
+        let (g, s) = (level.grid(), level.state());
+        // Logits in N, E, S, W, stay order: the raw argmax is stay, then East, then North.
+        let logits = [2.0, 3.0, 0.5, 1.0, 4.0];
+        assert_eq!(choose(&logits, g, s, Greedy::Any), Action::Stay);
+        assert_eq!(choose(&logits, g, s, Greedy::Legal), Action::North);
+        let walled: Level = "#####\n#@$.#\n#####\n".parse().unwrap();
+        let logits = [5.0, 0.0, 4.0, 3.0, 1.0];
+        assert_eq!(
+            choose(&logits, walled.grid(), walled.state(), Greedy::Legal),
+            Action::East,
+            "north, south and west are walls"
+        );
+    }
+}

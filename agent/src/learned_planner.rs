@@ -1,0 +1,61 @@
+//! The learned planner in the physical world: the DRC of `mujoban-learn` choosing each next
+//! instruction greedily from the slot's abstract state (true or estimated), among the moves
+//! that change the position (`Greedy::Legal`). It is feed-forward (no memory between
+//! instructions), so replanning on a new state is just the next call.
+
+use crate::error::{Error, Result};
+use crate::planner::Planner;
+use mujoban_learn::planner::PlannerNet;
+use mujoban_learn::planner::net::{Greedy, argmax as choose_any, choose};
+use mujoban_sim::ObsView;
+use mujoban_sim::instruction::Instruction;
+use std::path::Path;
+use std::sync::Arc;
+
+/// A greedy DRC planner sharing one network between slots.
+#[derive(Clone)]
+pub struct LearnedPlanner {
+    net: Arc<PlannerNet>,
+}
+
+impl LearnedPlanner {
+    /// The planner whose model folder is `dir` (`net.toml` + `weights.bpk`, as
+    /// `mujoban train planner` writes under `model/`).
+    pub fn load(dir: &Path) -> Result<LearnedPlanner> {
+        if !dir.join(mujoban_learn::planner::net::WEIGHTS_FILE).exists() {
+            return Err(Error::NotTrained {
+                module: "planner",
+                command: "mujoban train planner --preset cpu",
+            });
+        }
+        let net = PlannerNet::load(dir).map_err(|e| Error::Model(e.to_string()))?;
+        let c = net.config();
+        let side = mujoban_levels::difficulty::PADDED_SIZE;
+        if c.grid != [side, side] || c.input_channels != mujoban_levels::CHANNELS {
+            return Err(Error::Model(format!(
+                "{}: a planner for {:?} x {} inputs; the world's abstract state is {side}x{side}x{}",
+                dir.display(),
+                c.grid,
+                c.input_channels,
+                mujoban_levels::CHANNELS
+            )));
+        }
+        Ok(LearnedPlanner { net: Arc::new(net) })
+    }
+}
+
+impl Planner for LearnedPlanner {
+    fn reset(&mut self) {}
+
+    fn plan(&mut self, obs: &ObsView) -> Instruction {
+        let logits = self
+            .net
+            .logits(obs.abstract_state, 1)
+            .expect("the input shape was checked at load: 10x10x4 abstract states");
+        match obs.abstract_view().decode() {
+            Some((grid, state)) => choose(&logits, &grid, &state, Greedy::Legal),
+            // Not a readable position (e.g. a perception estimate with two players).
+            None => choose_any(&logits),
+        }
+    }
+}

@@ -1,0 +1,168 @@
+//! The learned planner's machinery (issue 12): DAgger from the solver learns, a resumed DAgger
+//! run equals an uninterrupted one, and the model folder acts the same after a round trip and
+//! in batches of any size. Tiny budgets on the CPU backend; every figure printed is asserted.
+
+use super::params;
+use burn::prelude::*;
+use mujoban_learn::nn::DrcConfig;
+use mujoban_learn::planner::{DaggerConfig, DaggerTrainer, Greedy, PlannerNet, evaluate_greedy, play_greedy};
+use mujoban_learn::run::{CheckpointReader, RunDir, StopFlag};
+use mujoban_levels::{Difficulty, Level, generate};
+use std::path::PathBuf;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mujoban-planner-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn tiny_net() -> DrcConfig {
+    DrcConfig {
+        encoder: vec![16],
+        hidden: 16,
+        fc: 64,
+        ..DrcConfig::new(1, 1)
+    }
+}
+
+fn easy_config(env_steps: u64) -> DaggerConfig {
+    DaggerConfig {
+        seed: 5,
+        difficulty: Difficulty::Easy,
+        envs: 32,
+        max_steps: 30,
+        env_steps,
+        teacher_nodes: 10_000,
+        teacher_decay_steps: env_steps / 3,
+        min_dataset: 500,
+        samples_per_insert: 2.0,
+        batch_size: 64,
+        lr: 2e-3,
+        eval_every: 1_000_000,
+        eval_levels: 100,
+        log_every: 50,
+        checkpoint_minutes: 1e6,
+        progress: false,
+        ..DaggerConfig::default()
+    }
+}
+
+/// Cloning the solver with DAgger on difficulty 1 (5x5, one box, padded to 10x10) turns a
+/// random network into a planner that solves held-out levels greedily in one attempt.
+#[test]
+fn dagger_clones_the_solver_on_easy_levels() {
+    let config = easy_config(12_000);
+    let mut t = DaggerTrainer::new(config.clone(), tiny_net(), None).unwrap();
+    let before = evaluate_greedy(&t.net(), Difficulty::Easy, 200, 30, Greedy::Any).unwrap();
+    let counters = t.run(u64::MAX, &StopFlag::new()).unwrap();
+    let after = evaluate_greedy(&t.net(), Difficulty::Easy, 200, 30, Greedy::Any).unwrap();
+    println!(
+        "dagger, difficulty 1: greedy solved {:.3} -> {:.3} of 200 held-out levels \
+         ({} env steps, {} learner steps, {:.1} s)",
+        before.solved, after.solved, counters.env_steps, counters.learner_steps, counters.wall_s
+    );
+    assert!(after.solved >= 0.9, "solved {:.3}, want >= 0.9", after.solved);
+    assert!(
+        after.solved >= before.solved + 0.4,
+        "learning added {:.3}",
+        after.solved - before.solved
+    );
+}
+
+/// The network's parameter values and the dataset file of the latest checkpoint, and its loop
+/// state (wall-clock fields aside). (Weight files also hold parameter ids, which differ
+/// between processes' modules, so values are compared, not bytes.)
+fn checkpoint_contents(run: &RunDir) -> (Vec<Vec<f32>>, Vec<u8>, serde_json::Value) {
+    let r = CheckpointReader::latest(run).unwrap().unwrap();
+    let net = params(
+        &r.module("planner", tiny_net().init(&Device::flex()).unwrap())
+            .unwrap(),
+    );
+    let mut state: serde_json::Value = serde_json::from_slice(&r.bytes("dagger.json").unwrap()).unwrap();
+    state["counters"].as_object_mut().unwrap().remove("wall_s");
+    state["window"].as_object_mut().unwrap().remove("wall_at");
+    (net, r.bytes("dataset.bin").unwrap(), state)
+}
+
+/// Interrupted by a stop request halfway and resumed in a fresh trainer, a DAgger run ends bit
+/// for bit where the uninterrupted run ends: network, dataset, generator, envs and counters.
+#[test]
+fn resumed_dagger_run_equals_uninterrupted_run() {
+    let config = easy_config(2_400);
+    let whole = RunDir::create(scratch("whole")).unwrap();
+    let mut t = DaggerTrainer::new(config.clone(), tiny_net(), Some(whole.clone())).unwrap();
+    let end = t.run(u64::MAX, &StopFlag::new()).unwrap();
+    t.checkpoint().unwrap();
+    drop(t);
+
+    let split = RunDir::create(scratch("split")).unwrap();
+    split.save_config(&config).unwrap();
+    let mut t = DaggerTrainer::new(config.clone(), tiny_net(), Some(split.clone())).unwrap();
+    let half = t.run(1_200, &StopFlag::new()).unwrap();
+    let stop = StopFlag::new();
+    stop.raise();
+    t.run(u64::MAX, &stop).unwrap();
+    drop(t);
+    let mut t = DaggerTrainer::resume(config, tiny_net(), RunDir::open(split.root()).unwrap()).unwrap();
+    assert_eq!(t.counters().env_steps, half.env_steps);
+    let end_split = t.run(u64::MAX, &StopFlag::new()).unwrap();
+    t.checkpoint().unwrap();
+    drop(t);
+
+    println!(
+        "dagger determinism: cut at {} env steps / {} learner steps, both end at {} / {}",
+        half.env_steps, half.learner_steps, end.env_steps, end.learner_steps
+    );
+    assert!(half.learner_steps > 0 && end.learner_steps > half.learner_steps);
+    assert_eq!(
+        (end.env_steps, end.learner_steps, end.episodes, end.labels),
+        (
+            end_split.env_steps,
+            end_split.learner_steps,
+            end_split.episodes,
+            end_split.labels
+        )
+    );
+    let (net_a, data_a, state_a) = checkpoint_contents(&whole);
+    let (net_b, data_b, state_b) = checkpoint_contents(&split);
+    // Training continued after the cut, so equal weights also need the optimiser's restored
+    // moments to be exact.
+    assert!(!net_a.is_empty() && net_a == net_b, "networks differ");
+    assert!(
+        data_a == data_b,
+        "datasets differ ({} vs {} bytes)",
+        data_a.len(),
+        data_b.len()
+    );
+    assert_eq!(state_a, state_b);
+}
+
+/// A saved model folder loads to the same policy, and greedy play gives the same result
+/// level by level whether levels are played one at a time or 7 at once.
+#[test]
+fn model_folder_round_trips_and_batching_does_not_change_play() {
+    let mut t = DaggerTrainer::new(easy_config(800), tiny_net(), None).unwrap();
+    t.run(u64::MAX, &StopFlag::new()).unwrap();
+    let net = t.net();
+    let dir = scratch("model");
+    net.save(&dir).unwrap();
+    let loaded = PlannerNet::load(&dir).unwrap();
+    assert_eq!(loaded.config(), net.config());
+    let levels: Vec<Level> = (0..21)
+        .map(|i| generate(Difficulty::Medium, 900 + i).unwrap())
+        .collect();
+    for greedy in [Greedy::Any, Greedy::Legal] {
+        let one_by_one: Vec<_> = levels
+            .iter()
+            .flat_map(|l| play_greedy(&net, std::slice::from_ref(l), 40, 1, greedy).unwrap())
+            .collect();
+        let batched = play_greedy(&loaded, &levels, 40, 7, greedy).unwrap();
+        assert_eq!(one_by_one, batched, "{greedy:?}");
+    }
+    assert!(PlannerNet::load(&scratch("missing")).is_err());
+    let big: Level = "############\n#@$.       #\n############\n".parse().unwrap();
+    let e = play_greedy(&net, &[big], 10, 1, Greedy::Any)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("does not fit"), "{e}");
+}
