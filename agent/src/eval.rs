@@ -117,7 +117,7 @@ pub struct DifficultyReport {
     pub reward_std: f64,
     /// Mean control steps per episode.
     pub steps_mean: f64,
-    /// Mean control steps of solved episodes.
+    /// Mean control steps of solved episodes (0 when none was solved).
     pub steps_solved_mean: f64,
     /// Failure counts by kind.
     pub failures: Vec<(Failure, usize)>,
@@ -378,7 +378,9 @@ fn summarise<'a>(
         reward_mean,
         reward_std,
         steps_mean: mean(&|e| e.steps as f64),
-        steps_solved_mean: solved.iter().map(|e| e.steps as f64).sum::<f64>() / solved.len().max(1) as f64,
+        // (`+ 0.0`: an empty f64 sum is -0.0.)
+        steps_solved_mean: solved.iter().map(|e| e.steps as f64).sum::<f64>() / solved.len().max(1) as f64
+            + 0.0,
         failures,
         instructions,
     }
@@ -432,14 +434,18 @@ impl EvalReport {
                     .join(", ")
             };
             s.push_str(&format!(
-                "| {} | {} | {:.1}% | {:.2} +- {:.2} | {:.0} | {:.0} | {} / {} / {} | {} |\n",
+                "| {} | {} | {:.1}% | {:.2} +- {:.2} | {:.0} | {} | {} / {} / {} | {} |\n",
                 d.difficulty.map_or("level set".to_string(), |d| d.to_string()),
                 d.episodes,
                 100.0 * d.success_rate,
                 d.reward_mean,
                 d.reward_std,
                 d.steps_mean,
-                d.steps_solved_mean,
+                if d.success_rate > 0.0 {
+                    format!("{:.0}", d.steps_solved_mean)
+                } else {
+                    "-".to_string()
+                },
                 d.instructions[0],
                 d.instructions[1],
                 d.instructions[2],

@@ -1,6 +1,7 @@
-//! Integration tests of the instruction layer, the scripted controller, the classical agent and
-//! the evaluation harness.
+//! Integration tests of the instruction layer, the scripted controller, the classical agent, the
+//! learned planner in the world and the evaluation harness.
 
 mod classical;
 mod instructions;
+mod learned_planner;
 mod rules;

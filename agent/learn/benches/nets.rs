@@ -15,6 +15,7 @@ use mujoban_learn::nn::{
     DiagGaussian, Drc, DrcConfig, GaussianHead, GaussianHeadConfig, ResNetConfig, ResNetLstm,
     ResNetLstmConfig,
 };
+use mujoban_learn::task::{Task, TaskConfig};
 
 /// Sequences x steps of a ResNet-LSTM learner batch.
 const SEQ_BATCH: [usize; 2] = [16, 8];
@@ -113,16 +114,30 @@ fn planners(c: &mut Criterion) {
         .sample_size(10)
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(6));
-    for (d, n) in [(3, 3), (1, 1)] {
-        let config = DrcConfig::new(d, n);
+    // The paper's widths at DRC(3, 3) and DRC(1, 1), and the planner's `cpu` preset at its
+    // own learner batch (read from the preset, so the bench follows it).
+    let preset = TaskConfig::from_toml(
+        include_str!("../../../presets/planner-cpu.toml"),
+        "planner-cpu.toml",
+    )
+    .expect("the shipped preset parses");
+    let Task::Planner { net: cpu, dagger } = preset.task else {
+        panic!("presets/planner-cpu.toml is a planner task")
+    };
+    let nets = [
+        ("drc_3_3".to_string(), DrcConfig::new(3, 3), DRC_BATCH),
+        ("drc_1_1".to_string(), DrcConfig::new(1, 1), DRC_BATCH),
+        ("planner_cpu_drc_1_2_16ch".to_string(), cpu, dagger.batch_size),
+    ];
+    for (name, config, learner_batch) in nets {
         let [gh, gw] = config.grid;
         let train = Device::flex().autodiff();
-        let states = Tensor::<4>::random([DRC_BATCH, 4, gh, gw], Distribution::Bernoulli(0.3), &train);
+        let states = Tensor::<4>::random([learner_batch, 4, gh, gw], Distribution::Bernoulli(0.3), &train);
         let mut net: Option<Drc> = Some(config.init(&train).unwrap());
         let mut opt = AdamConfig::new().init();
-        group.throughput(Throughput::Elements(DRC_BATCH as u64));
+        group.throughput(Throughput::Elements(learner_batch as u64));
         group.bench_function(
-            BenchmarkId::new(format!("drc_{d}_{n}/learner_step"), DRC_BATCH),
+            BenchmarkId::new(format!("{name}/learner_step"), learner_batch),
             |bench| {
                 bench.iter(|| {
                     let model = net.take().unwrap();
@@ -138,7 +153,7 @@ fn planners(c: &mut Criterion) {
         for batch in [1, 16] {
             let states = Tensor::<4>::random([batch, 4, gh, gw], Distribution::Bernoulli(0.3), &act_device);
             group.throughput(Throughput::Elements(batch as u64));
-            group.bench_function(BenchmarkId::new(format!("drc_{d}_{n}/act"), batch), |bench| {
+            group.bench_function(BenchmarkId::new(format!("{name}/act"), batch), |bench| {
                 bench.iter(|| {
                     let logits: Vec<f32> = model
                         .forward(states.clone())

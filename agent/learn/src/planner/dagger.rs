@@ -249,7 +249,8 @@ pub fn evaluate_greedy(
     Ok(GreedyEval {
         levels,
         solved: solved.len() as f64 / levels.max(1) as f64,
-        mean_steps_solved: solved.iter().map(|r| r.steps as f64).sum::<f64>() / solved.len().max(1) as f64,
+        mean_steps_solved: solved.iter().map(|r| r.steps as f64).sum::<f64>() / solved.len().max(1) as f64
+            + 0.0,
         mean_steps: results.iter().map(|r| r.steps as f64).sum::<f64>() / levels.max(1) as f64,
         mean_return: results.iter().map(|r| r.reward as f64).sum::<f64>() / levels.max(1) as f64,
     })
