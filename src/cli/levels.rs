@@ -258,9 +258,20 @@ fn play_all(
             model.display()
         )
     })?;
+    let bar = ProgressBar::new(levels.len() as u64);
+    bar.set_style(ProgressStyle::with_template(
+        "{bar:40} {pos}/{len} levels played, {elapsed} (eta {eta})",
+    )?);
     let t0 = Instant::now();
     let plain: Vec<_> = levels.iter().map(|l| l.level.clone()).collect();
-    let played = mujoban_learn::planner::play_greedy(&net, &plain, max_steps, 256, greedy)?;
+    let mut played = Vec::with_capacity(levels.len());
+    for chunk in plain.chunks(256) {
+        played.extend(mujoban_learn::planner::play_greedy(
+            &net, chunk, max_steps, 256, greedy,
+        )?);
+        bar.inc(chunk.len() as u64);
+    }
+    bar.finish_and_clear();
     let wall = t0.elapsed();
     let optimal: Vec<_> = levels.par_iter().map(|l| solve(&l.level, config)).collect();
     let (mut solved, mut ratio_sum, mut compared) = (0usize, 0.0f64, 0usize);

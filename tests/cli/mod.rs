@@ -62,6 +62,64 @@ fn generated_levels_are_solved_by_the_cli() {
     assert!(String::from_utf8_lossy(&shown.stdout).contains("10x10, 2 boxes"));
 }
 
+/// `levels solve --planner learned` plays each level with a model folder and compares with the
+/// solver; without a model it names the training command.
+#[test]
+fn the_learned_planner_plays_level_files() {
+    use mujoban_learn::planner::{DaggerConfig, DaggerTrainer};
+    let dir = temp_dir("levels-learned");
+    let out = mujoban(&["levels", "generate", "--difficulty", "1", "--count", "3"], &dir);
+    std::fs::write(dir.join("set.txt"), &out.stdout).unwrap();
+    let shape = mujoban_learn::nn::DrcConfig {
+        encoder: vec![8],
+        hidden: 8,
+        fc: 16,
+        ..mujoban_learn::nn::DrcConfig::new(1, 1)
+    };
+    let config = DaggerConfig {
+        envs: 1,
+        progress: false,
+        ..DaggerConfig::default()
+    };
+    let net = DaggerTrainer::new(config, shape, None).unwrap().net();
+    net.save(&dir.join("model")).unwrap();
+    for greedy in ["legal", "any"] {
+        let played = mujoban(
+            &[
+                "levels",
+                "solve",
+                "set.txt",
+                "--planner",
+                "learned",
+                "--model",
+                "model",
+                "--greedy",
+                greedy,
+            ],
+            &dir,
+        );
+        let text = String::from_utf8_lossy(&played.stdout);
+        assert_eq!(text.matches("(solver: ").count(), 3, "{text}");
+        assert!(
+            text.contains("/3 solved") && text.contains("by the learned planner"),
+            "{text}"
+        );
+    }
+    let e = mujoban_fails(
+        &[
+            "levels",
+            "solve",
+            "set.txt",
+            "--planner",
+            "learned",
+            "--model",
+            "nowhere",
+        ],
+        &dir,
+    );
+    assert!(e.contains("mujoban train planner --preset cpu"), "{e}");
+}
+
 #[test]
 fn an_episode_is_written_as_a_gif_with_both_views() {
     let dir = temp_dir("episode");
