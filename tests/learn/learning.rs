@@ -42,6 +42,7 @@ fn point_mass_config(seed: u64, env_steps: u64) -> TrainConfig {
         checkpoint_minutes: 0.0,
         keep_checkpoints: 2,
         progress: false,
+        threaded: false,
         learner: LearnerConfig {
             hidden: vec![64, 64],
             layer_norm: true,
@@ -134,6 +135,54 @@ fn continuous_mpo_reaches_the_goal() {
     assert!(png.exists());
 }
 
+/// The threaded loop (learner on its own thread, actors on the main one) learns the same task,
+/// checkpoints between its segments (every 0.05 minutes here), and resumes. Its runs depend on
+/// timing, so the bar has margin: the return bar of the deterministic test (> -9; untrained
+/// < -15, straight at the goal -6.2) and half the episodes ending within the goal radius (one
+/// run measured -5.82 and 0.84).
+#[test]
+fn threaded_mpo_reaches_the_goal_and_resumes() {
+    let mut config = point_mass_config(1, 64_000);
+    config.threaded = true;
+    config.checkpoint_minutes = 0.05;
+    let env_config = PointMassConfig {
+        batch: 16,
+        ..PointMassConfig::default()
+    };
+    let env = PointMass::new(env_config).unwrap();
+    let learner = point_mass_learner(&config, &env);
+    let run = RunDir::create(scratch("point-mass-threaded")).unwrap();
+    run.save_config(&config).unwrap();
+    let mut trainer = Trainer::new(config.clone(), env, learner, Some(run.clone())).unwrap();
+    let t0 = Instant::now();
+    let counters = trainer.run(u64::MAX, &StopFlag::new()).unwrap();
+    let wall = t0.elapsed().as_secs_f64();
+    trainer.checkpoint().unwrap();
+    let mut eval_env = PointMass::new(env_config).unwrap();
+    let after = evaluate(&mut eval_env, trainer.policy(), 256, 0).unwrap();
+    println!(
+        "point mass, threaded: return {:.2}, success {:.3}, {} env / {} learner steps, {wall:.1} s",
+        after.mean_return, after.success_rate, counters.env_steps, counters.learner_steps
+    );
+    assert!(
+        after.mean_return > -9.0,
+        "mean return {:.2}, want > -9",
+        after.mean_return
+    );
+    assert!(
+        after.success_rate >= 0.5,
+        "success {:.3}, want >= 0.5",
+        after.success_rate
+    );
+    assert!(counters.learner_steps > 0 && counters.env_steps >= 64_000);
+    drop(trainer);
+    let env = PointMass::new(env_config).unwrap();
+    let learner = point_mass_learner(&config, &env);
+    let resumed = Trainer::resume(config, env, learner, RunDir::open(run.root()).unwrap()).unwrap();
+    assert_eq!(resumed.counters().env_steps, counters.env_steps);
+    assert_eq!(resumed.counters().learner_steps, counters.learner_steps);
+}
+
 fn sokoban_env(batch: usize, max_steps: u32) -> SokobanBatch {
     SokobanBatch::new(
         LevelSource::Generated(Difficulty::Easy),
@@ -167,6 +216,7 @@ fn discrete_mpo_solves_sokoban_difficulty_1() {
         checkpoint_minutes: 0.0,
         keep_checkpoints: 1,
         progress: false,
+        threaded: false,
         learner: LearnerConfig {
             hidden: vec![128, 128],
             policy_lr: 1e-3,

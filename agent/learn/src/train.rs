@@ -45,9 +45,9 @@ pub trait Policy: Clone {
 }
 
 /// A learner: networks, optimisers and duals, stepped on replayed batches.
-pub trait Learner {
+pub trait Learner: Clone + Send {
     /// The policy actors act with.
-    type Policy: Policy;
+    type Policy: Policy + Send;
 
     /// One learning step on a batch; returns the figures to log.
     fn step(&mut self, batch: &TransitionBatch) -> Result<Vec<(Metric, f64)>>;

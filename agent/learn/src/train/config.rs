@@ -126,6 +126,9 @@ pub struct TrainConfig {
     pub keep_checkpoints: usize,
     /// Show a progress bar on the terminal (default false).
     pub progress: bool,
+    /// Run the learner on its own thread while the main thread acts (default false: the
+    /// deterministic single-threaded loop, whose runs and resumes are bit-exact).
+    pub threaded: bool,
     /// The learner.
     pub learner: LearnerConfig,
 }
@@ -144,6 +147,7 @@ impl Default for TrainConfig {
             checkpoint_minutes: 10.0,
             keep_checkpoints: 2,
             progress: false,
+            threaded: false,
             learner: LearnerConfig::default(),
         }
     }

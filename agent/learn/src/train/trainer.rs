@@ -11,7 +11,7 @@
 use super::{Learner, Policy, TrainConfig};
 use crate::env::{BatchStep, VecTask, train_seed};
 use crate::error::{Error, Result};
-use crate::replay::{NStepAdder, TransitionReplay, TransitionSpec};
+use crate::replay::{NStepAdder, TransitionBatch, TransitionReplay, TransitionSpec};
 use crate::rng::{RngState, SeededRng};
 use crate::run::{
     CheckpointReader, CheckpointSchedule, CheckpointWriter, Metric, MetricsLine, MetricsWriter, Progress,
@@ -196,7 +196,12 @@ impl<E: VecTask, L: Learner> Trainer<E, L> {
     /// `stop` is raised; with a run folder it checkpoints every `checkpoint_minutes` and when
     /// stopped. Returns the counters.
     pub fn run(&mut self, until: u64, stop: &StopFlag) -> Result<Counters> {
-        drive(self, until.min(self.config.env_steps), stop)?;
+        let until = until.min(self.config.env_steps);
+        if self.config.threaded {
+            self.run_threaded(until, stop)?;
+        } else {
+            drive(self, until, stop)?;
+        }
         if let Some(p) = &self.progress {
             p.finish();
         }
@@ -227,23 +232,128 @@ impl<E: VecTask, L: Learner> Trainer<E, L> {
     fn learn(&mut self) -> Result<()> {
         let batch = self.replay.sample(self.learner.batch_size());
         let stats = self.learner.step(&batch)?;
+        let period = self.config.actor_update_period;
+        let snapshot = self
+            .learner
+            .steps()
+            .is_multiple_of(period)
+            .then(|| self.learner.snapshot());
+        self.absorb(stats, snapshot)
+    }
+
+    /// Books one finished learner step: its figures, the new actor policy if one came with
+    /// it, and a metrics line when due.
+    fn absorb(&mut self, stats: Vec<(Metric, f64)>, snapshot: Option<L::Policy>) -> Result<()> {
         for (m, v) in stats {
             let k = Metric::ALL.iter().position(|x| *x == m).expect("metric in ALL");
             self.window.sums[k] += v;
             self.window.counts[k] += 1;
         }
         self.counters.learner_steps += 1;
-        if self
-            .counters
-            .learner_steps
-            .is_multiple_of(self.config.actor_update_period)
-        {
-            self.policy = self.learner.snapshot();
+        if let Some(policy) = snapshot {
+            self.policy = policy;
         }
         if self.counters.learner_steps.is_multiple_of(self.config.log_every) {
             self.log()?;
         }
         Ok(())
+    }
+
+    /// The threaded loop (`threaded = true`): the learner steps on its own thread on batches
+    /// the main thread samples, while the main thread acts; snapshots come back every
+    /// `actor_update_period` learner steps. The loop runs in segments that end at a due
+    /// checkpoint, the budget or a stop; between segments the learner is back on the main
+    /// thread and a checkpoint is written as in the deterministic loop. Results depend on
+    /// timing (how far the actors get while the learner works), so runs are not repeatable.
+    fn run_threaded(&mut self, until: u64, stop: &StopFlag) -> Result<()> {
+        while self.counters.env_steps < until {
+            if stop.is_raised() {
+                if self.run.is_some() {
+                    self.checkpoint()?;
+                }
+                break;
+            }
+            self.segment(until, stop)?;
+            if self.run.is_some() && self.counters.env_steps < until && !stop.is_raised() {
+                self.checkpoint()?;
+            }
+        }
+        Ok(())
+    }
+
+    /// One segment of [`Trainer::run_threaded`].
+    fn segment(&mut self, until: u64, stop: &StopFlag) -> Result<()> {
+        type Done<P> = Result<(Vec<(Metric, f64)>, Option<P>)>;
+        const IN_FLIGHT: usize = 2;
+        let period = self.config.actor_update_period;
+        let batch_size = self.learner.batch_size();
+        let learner = self.learner.clone();
+        let (batches, batch_rx) = std::sync::mpsc::sync_channel::<TransitionBatch>(IN_FLIGHT);
+        let (done_tx, done) = std::sync::mpsc::channel::<Done<L::Policy>>();
+        std::thread::scope(|scope| {
+            let worker = scope.spawn(move || {
+                let mut learner = learner;
+                for batch in batch_rx {
+                    let result = learner.step(&batch).map(|stats| {
+                        let snap = learner.steps().is_multiple_of(period).then(|| learner.snapshot());
+                        (stats, snap)
+                    });
+                    let failed = result.is_err();
+                    if done_tx.send(result).is_err() || failed {
+                        break;
+                    }
+                }
+                learner
+            });
+            let mut in_flight = 0usize;
+            let mut outcome = Ok(());
+            while outcome.is_ok() {
+                while let Ok(r) = done.try_recv() {
+                    in_flight -= 1;
+                    outcome = r.and_then(|(stats, snap)| self.absorb(stats, snap));
+                }
+                if outcome.is_err()
+                    || self.counters.env_steps >= until
+                    || stop.is_raised()
+                    || (self.run.is_some() && self.schedule.due())
+                {
+                    break;
+                }
+                if in_flight < IN_FLIGHT && self.replay.limiter().can_sample(batch_size) {
+                    let batch = self.replay.sample(batch_size);
+                    if batches.send(batch).is_err() {
+                        break; // the worker stopped on an error, reported below
+                    }
+                    in_flight += 1;
+                } else if self.replay.limiter().can_insert() {
+                    outcome = self.act();
+                } else if in_flight > 0 {
+                    match done.recv() {
+                        Ok(r) => {
+                            in_flight -= 1;
+                            outcome = r.and_then(|(stats, snap)| self.absorb(stats, snap));
+                        }
+                        Err(_) => break,
+                    }
+                } else {
+                    outcome = Err(Error::Config {
+                        field: "limiter",
+                        value: format!("{:?}", self.replay.limiter()),
+                        reason: "neither inserting nor sampling is allowed",
+                    });
+                }
+            }
+            drop(batches);
+            let learner = worker
+                .join()
+                .map_err(|_| Error::Env("the learner thread panicked".into()))?;
+            for r in done.try_iter() {
+                let step = r.and_then(|(stats, snap)| self.absorb(stats, snap));
+                outcome = outcome.and(step);
+            }
+            self.learner = learner;
+            outcome
+        })
     }
 
     fn act(&mut self) -> Result<()> {
