@@ -32,7 +32,7 @@ pub use drc::{Drc, DrcConfig, DrcOutput, DrcState};
 pub use gaussian::{
     ACTION_BOUND, DiagGaussian, GaussianHead, GaussianHeadConfig, clip_actions, standard_normal,
 };
-pub use grad_check::params_without_grad;
+pub use grad_check::{params_without_grad, params_without_grad_in_trials};
 pub use lstm_core::{CoreState, LstmCore, LstmCoreConfig};
 pub use mlp::{Mlp, MlpConfig};
 pub use resnet::{ResNet, ResNetConfig};

@@ -52,10 +52,14 @@ impl CellAttentionConfig {
         }
         let mut convs = Vec::with_capacity(self.hidden.len() + 1);
         let mut cin = 4; // (dx, dy) of the cell, (u, v) of the pixel
-        for &c in self.hidden.iter().chain(&[1]) {
+        let layers = self.hidden.len() + 1;
+        for (i, &c) in self.hidden.iter().chain(&[1]).enumerate() {
             convs.push(
                 Conv2dConfig::new([cin, c], [3, 3])
                     .with_padding(PaddingConfig2d::Explicit(1, 1, 1, 1))
+                    // The last layer's output is a logit of the softmax over positions, where a
+                    // bias cancels: it would be a parameter with no gradient.
+                    .with_bias(i + 1 < layers)
                     .init(device),
             );
             cin = c;

@@ -233,7 +233,7 @@ impl Drc {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nn::params_without_grad;
+    use crate::nn::params_without_grad_in_trials;
     use burn::tensor::Distribution;
 
     fn tiny(depth: usize, ticks: usize) -> DrcConfig {
@@ -287,10 +287,12 @@ mod tests {
         // pool-and-inject weights see zeros; from the second on they see hidden states.
         for (d, n) in [(1, 2), (3, 2)] {
             let device = Device::flex().autodiff();
-            let drc = tiny(d, n).init(&device).unwrap();
-            let out = drc.forward(random_states(2, &device));
-            let grads = (out.logits.sum() + out.q.powf_scalar(2.0).sum()).backward();
-            let missing = params_without_grad(&drc, &grads);
+            let missing = params_without_grad_in_trials(3, || {
+                let drc = tiny(d, n).init(&device).unwrap();
+                let out = drc.forward(random_states(2, &device));
+                let grads = (out.logits.sum() + out.q.powf_scalar(2.0).sum()).backward();
+                (drc, grads)
+            });
             assert!(missing.is_empty(), "DRC({d}, {n}): no gradient for {missing:?}");
         }
     }

@@ -16,6 +16,26 @@ pub fn params_without_grad<M: Module>(module: &M, grads: &Gradients) -> Vec<Stri
     visitor.missing
 }
 
+/// [`params_without_grad`] over up to `attempts` fresh trials (each builds a network with new
+/// random weights and inputs and runs a backward pass): the missing parameters of the last
+/// trial, or none as soon as one trial reaches them all. A tiny network's ReLUs can all be
+/// dead on a small random batch by chance (a few runs in a hundred), which says nothing about
+/// its wiring; a parameter the graph never reaches is missing in every trial.
+pub fn params_without_grad_in_trials<M: Module>(
+    attempts: usize,
+    mut trial: impl FnMut() -> (M, Gradients),
+) -> Vec<String> {
+    let mut missing = Vec::new();
+    for _ in 0..attempts.max(1) {
+        let (module, grads) = trial();
+        missing = params_without_grad(&module, &grads);
+        if missing.is_empty() {
+            break;
+        }
+    }
+    missing
+}
+
 struct GradVisitor<'a> {
     grads: &'a Gradients,
     path: Vec<String>,

@@ -148,7 +148,7 @@ fn config_error(field: &'static str, value: usize, reason: &'static str) -> Erro
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nn::params_without_grad;
+    use crate::nn::params_without_grad_in_trials;
 
     #[test]
     fn output_shape_follows_the_config() {
@@ -168,10 +168,12 @@ mod tests {
         for layer_norm in [true, false] {
             let device = Device::flex().autodiff();
             let config = MlpConfig::new(3, &[8, 6], Some(2)).with_layer_norm(layer_norm);
-            let mlp = config.init(&device).unwrap();
-            let x = Tensor::<2>::random([4, 3], burn::tensor::Distribution::Normal(0.0, 1.0), &device);
-            let grads = mlp.forward(x).powf_scalar(2.0).sum().backward();
-            let missing = params_without_grad(&mlp, &grads);
+            let missing = params_without_grad_in_trials(3, || {
+                let mlp = config.init(&device).unwrap();
+                let x = Tensor::<2>::random([4, 3], burn::tensor::Distribution::Normal(0.0, 1.0), &device);
+                let grads = mlp.forward(x).powf_scalar(2.0).sum().backward();
+                (mlp, grads)
+            });
             assert!(
                 missing.is_empty(),
                 "layer_norm {layer_norm}: no gradient for {missing:?}"

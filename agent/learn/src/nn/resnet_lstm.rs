@@ -132,7 +132,7 @@ impl ResNetLstm {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nn::params_without_grad;
+    use crate::nn::params_without_grad_in_trials;
     use burn::tensor::Distribution;
 
     fn tiny() -> ResNetLstmConfig {
@@ -170,12 +170,14 @@ mod tests {
     #[test]
     fn every_parameter_gets_a_gradient() {
         let device = Device::flex().autodiff();
-        let net = tiny().init(&device).unwrap();
-        let images = Tensor::<5>::random([2, 2, 3, 8, 8], Distribution::Uniform(0.0, 1.0), &device);
-        let extra = Tensor::<3>::random([2, 2, 2], Distribution::Normal(0.0, 1.0), &device);
-        let (out, _) = net.forward(images, Some(extra), None, None);
-        let grads = out.sum().backward();
-        let missing = params_without_grad(&net, &grads);
+        let missing = params_without_grad_in_trials(3, || {
+            let net = tiny().init(&device).unwrap();
+            let images = Tensor::<5>::random([2, 2, 3, 8, 8], Distribution::Uniform(0.0, 1.0), &device);
+            let extra = Tensor::<3>::random([2, 2, 2], Distribution::Normal(0.0, 1.0), &device);
+            let (out, _) = net.forward(images, Some(extra), None, None);
+            let grads = out.sum().backward();
+            (net, grads)
+        });
         assert!(missing.is_empty(), "no gradient for {missing:?}");
     }
 }
