@@ -4,8 +4,8 @@
 
 use mujoban_agent::{LearnedPlanner, Planner};
 use mujoban_learn::nn::DrcConfig;
+use mujoban_learn::planner::PlannerNet;
 use mujoban_learn::planner::net::{Greedy, choose};
-use mujoban_learn::planner::{DaggerConfig, DaggerTrainer};
 use mujoban_levels::encoding::{ABSTRACT_LEN, encode};
 use mujoban_levels::{Difficulty, generate};
 use mujoban_sim::{EnvConfig, LevelSource, VecEnv};
@@ -13,18 +13,13 @@ use mujoban_sim::{EnvConfig, LevelSource, VecEnv};
 #[test]
 fn learned_planner_sees_the_world_as_the_abstract_game_does() {
     // An untrained network: what is compared is the input path, not skill.
-    let config = DaggerConfig {
-        envs: 1,
-        progress: false,
-        ..DaggerConfig::default()
-    };
     let shape = DrcConfig {
         encoder: vec![8],
         hidden: 8,
         fc: 16,
         ..DrcConfig::new(1, 1)
     };
-    let net = DaggerTrainer::new(config, shape, None).unwrap().net();
+    let net = PlannerNet::init(shape, 1).unwrap();
     let dir = std::env::temp_dir().join(format!("mujoban-planner-model-{}", std::process::id()));
     net.save(&dir).unwrap();
     let mut planner = LearnedPlanner::load(&dir).unwrap();

@@ -66,7 +66,7 @@ fn generated_levels_are_solved_by_the_cli() {
 /// solver; without a model it names the training command.
 #[test]
 fn the_learned_planner_plays_level_files() {
-    use mujoban_learn::planner::{DaggerConfig, DaggerTrainer};
+    use mujoban_learn::planner::PlannerNet;
     let dir = temp_dir("levels-learned");
     let out = mujoban(&["levels", "generate", "--difficulty", "1", "--count", "3"], &dir);
     std::fs::write(dir.join("set.txt"), &out.stdout).unwrap();
@@ -76,12 +76,7 @@ fn the_learned_planner_plays_level_files() {
         fc: 16,
         ..mujoban_learn::nn::DrcConfig::new(1, 1)
     };
-    let config = DaggerConfig {
-        envs: 1,
-        progress: false,
-        ..DaggerConfig::default()
-    };
-    let net = DaggerTrainer::new(config, shape, None).unwrap().net();
+    let net = PlannerNet::init(shape, 1).unwrap();
     net.save(&dir.join("model")).unwrap();
     for greedy in ["legal", "any"] {
         let played = mujoban(

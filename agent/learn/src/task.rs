@@ -9,7 +9,9 @@
 use crate::env::{ActionSpace, PointMass, PointMassConfig, SokobanBatch, VecTask};
 use crate::error::{Error, Result};
 use crate::nn::DrcConfig;
-use crate::planner::{DaggerConfig, DaggerCounters, DaggerTrainer, Greedy, GreedyEval, evaluate_greedy};
+use crate::planner::{
+    DaggerConfig, DaggerCounters, DaggerTrainer, Greedy, GreedyEval, PlannerNet, evaluate_greedy,
+};
 use crate::run::{RunDir, StopFlag, plot};
 use crate::train::{
     ContinuousLearner, Counters, DiscreteLearner, EvalResult, Learner, TrainConfig, Trainer, evaluate,
@@ -187,7 +189,7 @@ fn train_planner(
         });
     }
     // The untrained network of this seed, for the "before" figure (also on resume).
-    let untrained = DaggerTrainer::new(dagger.clone(), net.clone(), None)?.net();
+    let untrained = PlannerNet::init(net.clone(), dagger.seed)?;
     let mut trainer = if resume {
         DaggerTrainer::resume(dagger.clone(), net.clone(), run.clone())?
     } else {

@@ -34,6 +34,14 @@ impl PlannerNet {
         }
     }
 
+    /// A freshly initialised (untrained) network of shape `config`, its weights drawn from
+    /// `seed` exactly as a training run with that seed starts.
+    pub fn init(config: DrcConfig, seed: u64) -> Result<PlannerNet> {
+        let device = Device::flex().autodiff();
+        let drc = crate::train::nets::seeded_init(&device, seed, || config.init(&device), |m, t| m.visit(t))?;
+        Ok(PlannerNet::new(config, &drc))
+    }
+
     /// The network's shape.
     pub fn config(&self) -> &DrcConfig {
         &self.config
