@@ -1,17 +1,22 @@
 //! The full acting loop (`cargo bench --bench acting`): a batched environment of 16 slots
 //! under the instruction layer, stepped with the actions of a batched agent, env steps per
 //! second end to end. `stand_in_pixels`: physics + scenes + egocentric 64x64 rendering +
-//! read-back + a stand-in batched policy that reads every pixel (the learned networks take
-//! its place when they exist, so their share becomes visible); `classical_physics`: the
-//! classical agent (solver + scripted controller) on physics only.
+//! read-back + a stand-in batched policy that reads every pixel; `network_pixels`: the same
+//! loop with a controller-shaped burn network in the stand-in's place (the `cpu` ResNet, an
+//! LSTM of 256, a Gaussian head; one batched forward of the 16 images per step, state
+//! carried), so the network's share is the difference; `classical_physics`: the classical
+//! agent (solver + scripted controller) on physics only.
 
 use std::time::Duration;
 
+use burn::prelude::*;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use mujoban_agent::{Agent, classical_agent};
+use mujoban_learn::nn::input::images;
+use mujoban_learn::nn::{CoreState, GaussianHeadConfig, ResNetConfig, ResNetLstmConfig};
 use mujoban_render::{PixelConfig, PixelVecEnv};
 use mujoban_sim::instruction::{InstructionConfig, InstructionEnv};
-use mujoban_sim::{Batch, BatchEnv, EnvConfig, VecEnv};
+use mujoban_sim::{Batch, EnvConfig, VecEnv};
 
 const SLOTS: usize = 16;
 
@@ -54,6 +59,50 @@ fn stand_in_pixels(c: &mut Criterion) {
     g.finish();
 }
 
+fn network_pixels(c: &mut Criterion) {
+    let device = Device::flex();
+    let torso = ResNetLstmConfig {
+        encoder: ResNetConfig::cpu(),
+        extra_inputs: 0,
+        lstm_hidden: 256,
+    }
+    .init(&device)
+    .expect("network");
+    let head = GaussianHeadConfig {
+        input: 256,
+        ..Default::default()
+    }
+    .init(&device)
+    .expect("head");
+    let vec = VecEnv::new(EnvConfig::default(), SLOTS).expect("vec env");
+    let pixels = PixelVecEnv::new(vec, &PixelConfig::default()).unwrap_or_else(|e| panic!("{e}"));
+    let mut env = InstructionEnv::new(pixels, InstructionConfig::default());
+    env.reset(0).expect("reset");
+    let mut state: Option<CoreState> = None;
+    let mut g = c.benchmark_group("acting");
+    g.sample_size(10);
+    g.warm_up_time(Duration::from_secs(1));
+    g.measurement_time(Duration::from_secs(4));
+    g.throughput(Throughput::Elements(SLOTS as u64));
+    g.bench_function("network_pixels_16", |b| {
+        b.iter(|| {
+            let batch = env.batch();
+            let (h, w) = batch.egocentric_size;
+            let x = images(&batch.egocentric, SLOTS, h, w, &device).expect("images");
+            let (features, next) = torso.step(x, None, state.take());
+            state = Some(next);
+            let actions: Vec<f32> = head
+                .forward(features)
+                .mean
+                .into_data()
+                .try_to_vec::<f32>()
+                .expect("f32 actions");
+            env.step(&actions).expect("step").0.rewards[0]
+        })
+    });
+    g.finish();
+}
+
 fn classical_physics(c: &mut Criterion) {
     let vec = VecEnv::new(EnvConfig::default(), SLOTS).expect("vec env");
     let mut env = InstructionEnv::new(vec, InstructionConfig::default());
@@ -75,5 +124,5 @@ fn classical_physics(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, stand_in_pixels, classical_physics);
+criterion_group!(benches, stand_in_pixels, network_pixels, classical_physics);
 criterion_main!(benches);
