@@ -39,6 +39,10 @@ pub struct Args {
     /// Continue the run in this folder from its latest checkpoint, with its saved config.
     #[arg(long, conflicts_with_all = ["target", "preset", "config"])]
     resume: Option<PathBuf>,
+    /// With `--resume`: a new budget in env steps (e.g. to extend a finished run), written
+    /// into the run's saved config before continuing.
+    #[arg(long, requires = "resume")]
+    env_steps: Option<u64>,
 }
 
 /// The preset name of `target` (a module or a full preset name) with `--preset`.
@@ -78,7 +82,13 @@ pub fn run(args: Args) -> Result<()> {
     let (config, run, resume) = match &args.resume {
         Some(dir) => {
             let run = RunDir::open(dir)?;
-            (run.load_config::<TaskConfig>()?, run, true)
+            let mut config = run.load_config::<TaskConfig>()?;
+            if let Some(n) = args.env_steps {
+                println!("budget: {} -> {n} env steps", config.env_steps());
+                config.set_env_steps(n);
+                run.save_config(&config)?;
+            }
+            (config, run, true)
         }
         None => {
             let name = match &args.target {

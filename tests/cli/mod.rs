@@ -246,6 +246,17 @@ fn a_training_run_writes_its_folder_and_resumes() {
     let again = mujoban(&["train", "--resume", "run"], &dir);
     let again = String::from_utf8_lossy(&again.stdout).to_string();
     assert!(again.contains("1200 env steps"), "{again}");
+    let longer = mujoban(&["train", "--resume", "run", "--env-steps", "1600"], &dir);
+    let longer = String::from_utf8_lossy(&longer.stdout).to_string();
+    assert!(
+        longer.contains("budget: 1200 -> 1600") && longer.contains("1600 env steps"),
+        "{longer}"
+    );
+    let saved = std::fs::read_to_string(run.join("config.toml")).unwrap();
+    assert!(
+        saved.contains("env_steps = 1600"),
+        "the new budget is saved:\n{saved}"
+    );
     let e = mujoban_fails(&["train", "--config", "tiny.toml", "--run-dir", "run"], &dir);
     assert!(
         e.contains("resume"),

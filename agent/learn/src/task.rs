@@ -99,6 +99,25 @@ pub struct TaskReport {
 }
 
 impl TaskConfig {
+    /// The run's budget in env steps (the DAgger stage's for the planner, `train.env_steps`
+    /// otherwise).
+    pub fn env_steps(&self) -> u64 {
+        match &self.task {
+            Task::Planner { dagger, .. } => dagger.env_steps,
+            _ => self.train.env_steps,
+        }
+    }
+
+    /// Sets the budget [`TaskConfig::env_steps`] reads. Only where the loop stops depends on
+    /// it, so a run resumed with a larger budget continues exactly as if it had had that
+    /// budget from the start.
+    pub fn set_env_steps(&mut self, env_steps: u64) {
+        match &mut self.task {
+            Task::Planner { dagger, .. } => dagger.env_steps = env_steps,
+            _ => self.train.env_steps = env_steps,
+        }
+    }
+
     /// Parses a run configuration from TOML, with the offending field named on error.
     pub fn from_toml(text: &str, source: impl Into<PathBuf>) -> Result<TaskConfig> {
         toml::from_str(text).map_err(|e| Error::Parse {
