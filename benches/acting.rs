@@ -10,7 +10,8 @@
 use std::time::Duration;
 
 use burn::prelude::*;
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
 use mujoban_agent::{Agent, classical_agent};
 use mujoban_learn::nn::input::images;
 use mujoban_learn::nn::{CoreState, GaussianHeadConfig, ResNetConfig, ResNetLstmConfig};
@@ -39,17 +40,29 @@ fn stand_in_policy(batch: &Batch, actions: &mut [f32]) {
     }
 }
 
-fn stand_in_pixels(c: &mut Criterion) {
+/// 16 slots of the instruction layer over the pixel env (64x64 egocentric views), reset.
+fn pixel_env() -> InstructionEnv<PixelVecEnv> {
     let vec = VecEnv::new(EnvConfig::default(), SLOTS).expect("vec env");
     let pixels = PixelVecEnv::new(vec, &PixelConfig::default()).unwrap_or_else(|e| panic!("{e}"));
     let mut env = InstructionEnv::new(pixels, InstructionConfig::default());
     env.reset(0).expect("reset");
-    let mut actions = vec![0.0f32; SLOTS * 2];
+    env
+}
+
+/// The `acting` group, measured per env step of the 16 slots.
+fn acting_group(c: &mut Criterion) -> BenchmarkGroup<'_, WallTime> {
     let mut g = c.benchmark_group("acting");
     g.sample_size(10);
     g.warm_up_time(Duration::from_secs(1));
     g.measurement_time(Duration::from_secs(4));
     g.throughput(Throughput::Elements(SLOTS as u64));
+    g
+}
+
+fn stand_in_pixels(c: &mut Criterion) {
+    let mut env = pixel_env();
+    let mut actions = vec![0.0f32; SLOTS * 2];
+    let mut g = acting_group(c);
     g.bench_function("stand_in_pixels_16", |b| {
         b.iter(|| {
             stand_in_policy(env.batch(), &mut actions);
@@ -74,16 +87,9 @@ fn network_pixels(c: &mut Criterion) {
     }
     .init(&device)
     .expect("head");
-    let vec = VecEnv::new(EnvConfig::default(), SLOTS).expect("vec env");
-    let pixels = PixelVecEnv::new(vec, &PixelConfig::default()).unwrap_or_else(|e| panic!("{e}"));
-    let mut env = InstructionEnv::new(pixels, InstructionConfig::default());
-    env.reset(0).expect("reset");
+    let mut env = pixel_env();
     let mut state: Option<CoreState> = None;
-    let mut g = c.benchmark_group("acting");
-    g.sample_size(10);
-    g.warm_up_time(Duration::from_secs(1));
-    g.measurement_time(Duration::from_secs(4));
-    g.throughput(Throughput::Elements(SLOTS as u64));
+    let mut g = acting_group(c);
     g.bench_function("network_pixels_16", |b| {
         b.iter(|| {
             let batch = env.batch();
@@ -109,11 +115,7 @@ fn classical_physics(c: &mut Criterion) {
     env.reset(0).expect("reset");
     let mut agent = classical_agent();
     let mut actions = vec![0.0f32; SLOTS * env.env().action_dim()];
-    let mut g = c.benchmark_group("acting");
-    g.sample_size(10);
-    g.warm_up_time(Duration::from_secs(1));
-    g.measurement_time(Duration::from_secs(4));
-    g.throughput(Throughput::Elements(SLOTS as u64));
+    let mut g = acting_group(c);
     g.bench_function("classical_physics_16", |b| {
         b.iter(|| {
             let (batch, instructions) = env.parts();
