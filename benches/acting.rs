@@ -12,12 +12,13 @@ use std::time::Duration;
 use burn::prelude::*;
 use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
-use mujoban_agent::{Agent, classical_agent};
+use mujoban_agent::learned_controller::{ControllerNet, ControllerNetConfig, LearnedController};
+use mujoban_agent::{Agent, OraclePlanner, classical_agent};
 use mujoban_learn::nn::input::images;
 use mujoban_learn::nn::{CoreState, GaussianHeadConfig, ResNetConfig, ResNetLstmConfig};
 use mujoban_render::{PixelConfig, PixelVecEnv};
-use mujoban_sim::instruction::{InstructionConfig, InstructionEnv};
-use mujoban_sim::{Batch, EnvConfig, VecEnv};
+use mujoban_sim::instruction::{CompletionSource, InstructionConfig, InstructionEnv};
+use mujoban_sim::{Batch, BatchEnv, EnvConfig, VecEnv};
 
 const SLOTS: usize = 16;
 
@@ -41,10 +42,10 @@ fn stand_in_policy(batch: &Batch, actions: &mut [f32]) {
 }
 
 /// 16 slots of the instruction layer over the pixel env (64x64 egocentric views), reset.
-fn pixel_env() -> InstructionEnv<PixelVecEnv> {
+fn pixel_env(instructions: InstructionConfig) -> InstructionEnv<PixelVecEnv> {
     let vec = VecEnv::new(EnvConfig::default(), SLOTS).expect("vec env");
     let pixels = PixelVecEnv::new(vec, &PixelConfig::default()).unwrap_or_else(|e| panic!("{e}"));
-    let mut env = InstructionEnv::new(pixels, InstructionConfig::default());
+    let mut env = InstructionEnv::new(pixels, instructions);
     env.reset(0).expect("reset");
     env
 }
@@ -60,7 +61,7 @@ fn acting_group(c: &mut Criterion) -> BenchmarkGroup<'_, WallTime> {
 }
 
 fn stand_in_pixels(c: &mut Criterion) {
-    let mut env = pixel_env();
+    let mut env = pixel_env(InstructionConfig::default());
     let mut actions = vec![0.0f32; SLOTS * 2];
     let mut g = acting_group(c);
     g.bench_function("stand_in_pixels_16", |b| {
@@ -87,7 +88,7 @@ fn network_pixels(c: &mut Criterion) {
     }
     .init(&device)
     .expect("head");
-    let mut env = pixel_env();
+    let mut env = pixel_env(InstructionConfig::default());
     let mut state: Option<CoreState> = None;
     let mut g = acting_group(c);
     g.bench_function("network_pixels_16", |b| {
@@ -126,5 +127,36 @@ fn classical_physics(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, stand_in_pixels, network_pixels, classical_physics);
+/// The oracle planner + learned controller agent (`true/oracle/learned`) with the `cpu`
+/// preset's network shape (untrained weights: the cost does not depend on them), its
+/// completion predictor ending instructions, on 64x64 egocentric pixels.
+fn oracle_learned_controller(c: &mut Criterion) {
+    let net = ControllerNet::init(ControllerNetConfig::default(), 1).expect("network");
+    let mut agent = LearnedController::new(net).into_agent(
+        "true/oracle/learned",
+        Box::new(|| Box::new(OraclePlanner::default())),
+    );
+    let mut env = pixel_env(InstructionConfig {
+        completion: CompletionSource::External,
+        ..InstructionConfig::default()
+    });
+    let mut actions = vec![0.0f32; SLOTS * env.env().action_dim()];
+    let mut g = acting_group(c);
+    g.bench_function("oracle_learned_controller_16", |b| {
+        b.iter(|| {
+            let (batch, instructions) = env.parts();
+            agent.act(batch, instructions, &mut actions).expect("act");
+            env.step(&actions).expect("step").0.rewards[0]
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    stand_in_pixels,
+    network_pixels,
+    classical_physics,
+    oracle_learned_controller
+);
 criterion_main!(benches);

@@ -10,4 +10,10 @@ pub trait Controller: Send {
     /// Writes the action for the next control step into `action` (length: the env's action
     /// dimension).
     fn act(&mut self, goal: &Goal, obs: &ObsView, action: &mut [f32]);
+    /// A learned completion predictor's verdict on the running instruction at `obs`, asked
+    /// once per step before [`Controller::act`] (not on an instruction's first step); `None`
+    /// for controllers without one (the privileged test ends their instructions).
+    fn predict_completion(&mut self, _goal: &Goal, _obs: &ObsView) -> Option<bool> {
+        None
+    }
 }

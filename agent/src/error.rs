@@ -9,6 +9,9 @@ pub enum Error {
     /// The renderer failed (no adapter, device lost).
     #[error(transparent)]
     Render(#[from] mujoban_render::Error),
+    /// The learning core failed (networks, checkpoints, run folders).
+    #[error(transparent)]
+    Learn(#[from] mujoban_learn::Error),
     /// Bad evaluation settings.
     #[error("invalid evaluation config: {0}")]
     Config(String),
@@ -27,7 +30,7 @@ pub enum Error {
     Observer(Box<dyn std::error::Error + Send + Sync>),
     /// A learned module that this version cannot build at all (no network or training yet).
     #[error(
-        "the learned {module} is not built yet; of the learned modules only the planner exists (`--planner learned`)"
+        "the learned {module} is not built yet; the learned planner and controller exist (`--planner learned`, `--controller learned`)"
     )]
     NotBuilt {
         /// Which module.

@@ -98,8 +98,10 @@ pub struct EpisodeRecord {
     pub steps: u32,
     /// Why it failed, if it did.
     pub failure: Option<Failure>,
-    /// Instructions issued, completed, timed out.
-    pub instructions: [u32; 3],
+    /// Instructions issued, completed, timed out, completed prematurely (declared complete
+    /// by a learned predictor while the privileged test did not hold) and missed (timed out
+    /// although the test held on some step).
+    pub instructions: [u32; 5],
 }
 
 /// Aggregates for one difficulty.
@@ -121,8 +123,8 @@ pub struct DifficultyReport {
     pub steps_solved_mean: f64,
     /// Failure counts by kind.
     pub failures: Vec<(Failure, usize)>,
-    /// Instructions issued, completed, timed out (summed).
-    pub instructions: [u64; 3],
+    /// Instructions issued, completed, timed out, premature, missed (summed).
+    pub instructions: [u64; 5],
 }
 
 /// The result of [`evaluate`].
@@ -329,7 +331,13 @@ where
                 reward: reward[i],
                 steps: steps[i],
                 failure,
-                instructions: [stats.issued, stats.completed, stats.timed_out],
+                instructions: [
+                    stats.issued,
+                    stats.completed,
+                    stats.timed_out,
+                    stats.premature,
+                    stats.missed,
+                ],
             });
             progress();
             reward[i] = 0.0;
@@ -365,7 +373,7 @@ fn summarise<'a>(
         }
     }
     failures.sort();
-    let mut instructions = [0u64; 3];
+    let mut instructions = [0u64; 5];
     for e in &eps {
         for (acc, v) in instructions.iter_mut().zip(e.instructions) {
             *acc += v as u64;
@@ -383,6 +391,34 @@ fn summarise<'a>(
             + 0.0,
         failures,
         instructions,
+    }
+}
+
+/// Instruction-level rates of one difficulty (issue 11's measures of a controller and its
+/// completion predictor).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InstructionRates {
+    /// Instructions truly completed (declared complete while the privileged test held) per
+    /// instruction that ended by completion or timeout.
+    pub completion: f64,
+    /// Declared completions where the privileged test held.
+    pub precision: f64,
+    /// Truly completed instructions per instruction whose test held on some step (completed
+    /// or missed).
+    pub recall: f64,
+}
+
+impl DifficultyReport {
+    /// The instruction-level rates (1 where nothing was counted).
+    pub fn instruction_rates(&self) -> InstructionRates {
+        let [_, completed, timed_out, premature, missed] = self.instructions.map(|v| v as f64);
+        let true_completions = completed - premature;
+        let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 1.0 };
+        InstructionRates {
+            completion: ratio(true_completions, completed + timed_out),
+            precision: ratio(true_completions, completed),
+            recall: ratio(true_completions, true_completions + missed),
+        }
     }
 }
 
@@ -422,7 +458,7 @@ impl EvalReport {
         for d in &self.difficulties {
             s.push_str(&format!(" {:.1}% |", 100.0 * d.success_rate));
         }
-        s.push_str("\n\n| difficulty | episodes | success | reward mean +- std | mean steps | mean steps (solved) | instructions issued / completed / timed out | failures |\n|---|---|---|---|---|---|---|---|\n");
+        s.push_str("\n\n| difficulty | episodes | success | reward mean +- std | mean steps | mean steps (solved) | instructions issued / completed / timed out / premature / missed | failures |\n|---|---|---|---|---|---|---|---|\n");
         for d in &self.difficulties {
             let failures = if d.failures.is_empty() {
                 "none".to_string()
@@ -434,7 +470,7 @@ impl EvalReport {
                     .join(", ")
             };
             s.push_str(&format!(
-                "| {} | {} | {:.1}% | {:.2} +- {:.2} | {:.0} | {} | {} / {} / {} | {} |\n",
+                "| {} | {} | {:.1}% | {:.2} +- {:.2} | {:.0} | {} | {} / {} / {} / {} / {} | {} |\n",
                 d.difficulty.map_or("level set".to_string(), |d| d.to_string()),
                 d.episodes,
                 100.0 * d.success_rate,
@@ -449,7 +485,20 @@ impl EvalReport {
                 d.instructions[0],
                 d.instructions[1],
                 d.instructions[2],
+                d.instructions[3],
+                d.instructions[4],
                 failures
+            ));
+        }
+        s.push_str("\n| difficulty | instructions completed | completion precision | completion recall |\n|---|---|---|---|\n");
+        for d in &self.difficulties {
+            let r = d.instruction_rates();
+            s.push_str(&format!(
+                "| {} | {:.2}% | {:.2}% | {:.2}% |\n",
+                d.difficulty.map_or("level set".to_string(), |d| d.to_string()),
+                100.0 * r.completion,
+                100.0 * r.precision,
+                100.0 * r.recall
             ));
         }
         s

@@ -4,12 +4,12 @@
 //! run in parallel over slots (rayon); issuing goes through the layer's [`Instructions`],
 //! the one implementation of completion and timeout.
 
-use crate::agent::Agent;
+use crate::agent::{Agent, Needs};
 use crate::controller::Controller;
 use crate::error::Result;
 use crate::planner::Planner;
 use mujoban_sim::Batch;
-use mujoban_sim::instruction::{Instruction, Instructions};
+use mujoban_sim::instruction::{CompletionSource, Instruction, Instructions};
 use rayon::prelude::*;
 
 /// Makes a fresh module for a new slot.
@@ -28,6 +28,8 @@ pub struct ModularAgent {
     make_planner: Factory<dyn Planner>,
     make_controller: Factory<dyn Controller>,
     slots: Vec<SlotModules>,
+    needs: Needs,
+    completion: CompletionSource,
 }
 
 impl ModularAgent {
@@ -42,7 +44,22 @@ impl ModularAgent {
             make_planner,
             make_controller,
             slots: Vec::new(),
+            needs: Needs::default(),
+            completion: CompletionSource::Privileged,
         }
+    }
+
+    /// Declares the observations the modules read (pixels for a learned controller).
+    pub fn with_needs(mut self, needs: Needs) -> ModularAgent {
+        self.needs = needs;
+        self
+    }
+
+    /// Lets the controllers' completion predictors end instructions
+    /// ([`CompletionSource::External`]) instead of the privileged test.
+    pub fn with_completion(mut self, completion: CompletionSource) -> ModularAgent {
+        self.completion = completion;
+        self
     }
 
     fn ensure_slots(&mut self, n: usize) {
@@ -63,10 +80,38 @@ impl Agent for ModularAgent {
         &self.name
     }
 
+    fn needs(&self) -> Needs {
+        self.needs
+    }
+
+    fn completion_source(&self) -> CompletionSource {
+        self.completion
+    }
+
     fn act(&mut self, batch: &Batch, instructions: &mut Instructions, actions: &mut [f32]) -> Result<()> {
         let n = batch.len();
         self.ensure_slots(n);
         let a = actions.len() / n.max(1);
+        // The completion predictors speak first: an instruction they end is replanned now.
+        if self.completion == CompletionSource::External {
+            let running: &Instructions = instructions;
+            let verdicts: Vec<bool> = self
+                .slots
+                .par_iter_mut()
+                .enumerate()
+                .map(|(i, s)| match running.goal(i) {
+                    Some(goal) if !batch.is_first(i) && !batch.is_last(i) => {
+                        s.controller.predict_completion(goal, &batch.slot(i)) == Some(true)
+                    }
+                    _ => false,
+                })
+                .collect();
+            for (i, done) in verdicts.into_iter().enumerate() {
+                if done {
+                    instructions.report_completion(i, true, &batch.slot(i));
+                }
+            }
+        }
         // Plan for pending slots (in parallel: the solver is the expensive part).
         let pending: &Instructions = instructions;
         self.slots.par_iter_mut().enumerate().for_each(|(i, s)| {

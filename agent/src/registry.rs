@@ -5,9 +5,13 @@
 use crate::agent::Agent;
 use crate::classical::classical_agent;
 use crate::error::{Error, Result};
+use crate::learned_controller::LearnedController;
 use crate::learned_planner::LearnedPlanner;
 use crate::models::module_dir;
+use crate::modular::Factory;
 use crate::modular::ModularAgent;
+use crate::oracle::OraclePlanner;
+use crate::planner::Planner;
 use crate::scripted::ScriptedController;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -138,23 +142,31 @@ impl FromStr for ControllerKind {
 
 /// Builds the agent `spec` names. A learned module that has no trained weights yet is
 /// [`Error::NotTrained`], naming the command that trains it; one that does not exist yet
-/// (the learned controller and perception) is [`Error::NotBuilt`].
+/// (learned perception) is [`Error::NotBuilt`].
 pub fn build_agent(spec: AgentSpec) -> Result<Box<dyn Agent>> {
-    if spec.controller == ControllerKind::Learned {
-        return Err(Error::NotBuilt { module: "controller" });
-    }
     if spec.perception == PerceptionKind::Learned {
         return Err(Error::NotBuilt { module: "perception" });
     }
-    match spec.planner {
-        PlannerKind::Oracle => Ok(Box::new(classical_agent())),
+    if spec == AgentSpec::CLASSICAL {
+        return Ok(Box::new(classical_agent()));
+    }
+    let make_planner: Factory<dyn Planner> = match spec.planner {
+        PlannerKind::Oracle => Box::new(|| Box::new(OraclePlanner::default())),
         PlannerKind::Learned => {
             let planner = LearnedPlanner::load(&module_dir("planner"))?;
-            Ok(Box::new(ModularAgent::new(
-                "true/learned/scripted",
-                Box::new(move || Box::new(planner.clone())),
-                Box::new(|| Box::new(ScriptedController::default())),
-            )))
+            Box::new(move || Box::new(planner.clone()))
+        }
+    };
+    let name = spec.to_string();
+    match spec.controller {
+        ControllerKind::Scripted => Ok(Box::new(ModularAgent::new(
+            &name,
+            make_planner,
+            Box::new(|| Box::new(ScriptedController::default())),
+        ))),
+        ControllerKind::Learned => {
+            let controller = LearnedController::load(&module_dir("controller"))?;
+            Ok(Box::new(controller.into_agent(&name, make_planner)))
         }
     }
 }
@@ -175,17 +187,22 @@ mod tests {
     #[test]
     fn missing_and_unbuilt_modules_say_so() {
         let spec = AgentSpec {
-            controller: ControllerKind::Learned,
+            perception: PerceptionKind::Learned,
             ..AgentSpec::CLASSICAL
         };
-        let e = build_agent(spec).err().expect("no weights yet").to_string();
-        assert!(e.contains("controller is not built yet"), "{e}");
+        let e = build_agent(spec).err().expect("no perception yet").to_string();
+        assert!(e.contains("perception is not built yet"), "{e}");
         let empty = std::env::temp_dir().join(format!("mujoban-no-model-{}", std::process::id()));
         let e = LearnedPlanner::load(&empty)
             .err()
             .expect("no weights there")
             .to_string();
         assert!(e.contains("mujoban train planner --preset cpu"), "{e}");
+        let e = LearnedController::load(&empty)
+            .err()
+            .expect("no weights there")
+            .to_string();
+        assert!(e.contains("mujoban train controller --preset cpu"), "{e}");
         assert_eq!(
             build_agent(AgentSpec::CLASSICAL).unwrap().name(),
             "true/oracle/scripted"

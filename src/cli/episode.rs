@@ -5,9 +5,9 @@ use super::args::{AgentArgs, parse_time_limit};
 use crate::cli::video::GifWriter;
 use anyhow::{Context, Result};
 use mujoban_agent::Agent;
-use mujoban_agent::eval::{EpisodeRecord, Observed, ObserverError, run_episodes};
+use mujoban_agent::eval::{EpisodeRecord, Observed, ObserverError, pixel_config, run_episodes};
 use mujoban_levels::{Action, Difficulty};
-use mujoban_render::{Renderer, RendererConfig, View};
+use mujoban_render::{PixelVecEnv, Renderer, RendererConfig, View};
 use mujoban_sim::{EnvConfig, LevelSource, Scene, TimeLimit, VecEnv};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -70,13 +70,14 @@ pub fn print_summary(s: &Summary, out: &Path, seconds: f64) {
     let r = &s.record;
     println!("{}\n", s.level);
     println!(
-        "{}: return {:.1} in {} steps ({:.1} s simulated); instructions issued {}, completed {}, timed out {}",
+        "{}: return {:.1} in {} steps ({:.1} s simulated); instructions issued {}, completed {} ({} prematurely), timed out {}",
         if r.solved { "solved" } else { "not solved" },
         r.reward,
         r.steps,
         r.steps as f64 * mujoban_sim::CONTROL_DT as f64,
         r.instructions[0],
         r.instructions[1],
+        r.instructions[3],
         r.instructions[2]
     );
     println!("wrote {} ({} frames) in {seconds:.1} s", out.display(), s.frames);
@@ -144,14 +145,25 @@ pub fn record(
         frames += 1;
         Ok(())
     };
-    let records = run_episodes(
-        env,
-        agent.as_mut(),
-        &[seed],
-        Some(difficulty),
-        &|| {},
-        Some(&mut observer),
-    )?;
+    // Agents that read pixels (the learned controller) get them from the pixel layer.
+    let records = match pixel_config(agent.needs()) {
+        Some(pixels) => run_episodes(
+            PixelVecEnv::new(env, &pixels)?,
+            agent.as_mut(),
+            &[seed],
+            Some(difficulty),
+            &|| {},
+            Some(&mut observer),
+        )?,
+        None => run_episodes(
+            env,
+            agent.as_mut(),
+            &[seed],
+            Some(difficulty),
+            &|| {},
+            Some(&mut observer),
+        )?,
+    };
     let record = records.into_iter().next().context("the episode ran")?;
     Ok(Summary {
         record,

@@ -3,16 +3,21 @@
 //! with `--resume RUN_DIR`; Ctrl-C checkpoints and stops.
 
 use anyhow::{Context, Result, bail};
+use mujoban_agent::learned_controller::{ControllerRunConfig, train_controller};
 use mujoban_learn::run::{RunDir, StopFlag};
 use mujoban_learn::task::{TaskConfig, train_task};
 use std::path::PathBuf;
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 3] = [
+pub const PRESETS: [(&str, &str); 4] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
+    (
+        "controller-cpu",
+        include_str!("../../presets/controller-cpu.toml"),
+    ),
 ];
 
 /// The learned modules, trained by `mujoban train MODULE --preset PRESET`.
@@ -21,9 +26,9 @@ const MODULES: [&str; 3] = ["controller", "planner", "perception"];
 /// Arguments of `mujoban train`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// A learned module (`planner`; `controller` and `perception` are not trainable yet) with
+    /// A learned module (`planner`, `controller`; `perception` is not trainable yet) with
     /// `--preset`, or a task preset by its full name (`point-mass`, `sokoban-easy`,
-    /// `planner-cpu`).
+    /// `planner-cpu`, `controller-cpu`).
     #[arg(required_unless_present_any = ["config", "resume"])]
     target: Option<String>,
     /// The module's preset (default `cpu`): `train planner --preset cpu` reads
@@ -57,21 +62,41 @@ pub fn preset_name(target: &str, preset: Option<&str>) -> Result<String> {
     }
 }
 
+/// A run configuration: a learning-core task or a controller run.
+pub enum RunConfig {
+    /// A task of `mujoban-learn` (point mass, abstract Sokoban, planner).
+    Task(TaskConfig),
+    /// The learned controller's run.
+    Controller(ControllerRunConfig),
+}
+
+impl RunConfig {
+    fn parse(text: &str, source: impl Into<PathBuf>) -> Result<RunConfig> {
+        Ok(if ControllerRunConfig::is_controller(text) {
+            RunConfig::Controller(ControllerRunConfig::from_toml(text, source)?)
+        } else {
+            RunConfig::Task(TaskConfig::from_toml(text, source)?)
+        })
+    }
+}
+
 /// The configuration a preset name or a file gives.
-pub fn load_config(preset: Option<&str>, file: Option<&PathBuf>) -> Result<TaskConfig> {
+pub fn load_config(preset: Option<&str>, file: Option<&PathBuf>) -> Result<RunConfig> {
     if let Some(path) = file {
         let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-        return Ok(TaskConfig::from_toml(&text, path)?);
+        return RunConfig::parse(&text, path);
     }
     let name = preset.unwrap_or("point-mass");
     let Some((_, text)) = PRESETS.iter().find(|(n, _)| *n == name) else {
         if let Some(module) = MODULES.iter().find(|m| name.starts_with(&format!("{m}-"))) {
-            bail!("no preset {name:?}: the learned {module} cannot be trained yet (trainable: planner)");
+            bail!(
+                "no preset {name:?}: the learned {module} cannot be trained yet (trainable: planner, controller)"
+            );
         }
         let names: Vec<&str> = PRESETS.iter().map(|(n, _)| *n).collect();
         bail!("unknown preset {name:?}; available: {}", names.join(", "));
     };
-    Ok(TaskConfig::from_toml(text, format!("presets/{name}.toml"))?)
+    RunConfig::parse(text, format!("presets/{name}.toml"))
 }
 
 /// Runs the subcommand.
@@ -82,11 +107,23 @@ pub fn run(args: Args) -> Result<()> {
     let (config, run, resume) = match &args.resume {
         Some(dir) => {
             let run = RunDir::open(dir)?;
-            let mut config = run.load_config::<TaskConfig>()?;
+            let path = run.config_toml();
+            let text =
+                std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+            let mut config = RunConfig::parse(&text, &path)?;
             if let Some(n) = args.env_steps {
-                println!("budget: {} -> {n} env steps", config.env_steps());
-                config.set_env_steps(n);
-                run.save_config(&config)?;
+                match &mut config {
+                    RunConfig::Task(c) => {
+                        println!("budget: {} -> {n} env steps", c.env_steps());
+                        c.set_env_steps(n);
+                        run.save_config(c)?;
+                    }
+                    RunConfig::Controller(c) => {
+                        println!("budget: {} -> {n} env steps", c.task.dagger.env_steps);
+                        c.task.dagger.env_steps = n;
+                        run.save_config(c)?;
+                    }
+                }
             }
             (config, run, true)
         }
@@ -100,6 +137,26 @@ pub fn run(args: Args) -> Result<()> {
         }
     };
     println!("run folder: {}", run.root().display());
+    let config = match config {
+        RunConfig::Task(c) => c,
+        RunConfig::Controller(c) => {
+            let report = train_controller(&c, run.clone(), resume, &stop)?;
+            let k = report.counters;
+            if stop.is_raised() {
+                println!(
+                    "stopped and checkpointed; continue with `mujoban train --resume {}`",
+                    run.root().display()
+                );
+            }
+            println!(
+                "{} env steps, {} learner steps, {} episodes, {} instructions, {:.1} s of training",
+                k.env_steps, k.learner_steps, k.episodes, k.instructions, k.wall_s
+            );
+            println!("model: {}", report.model.display());
+            println!("curves: {}", report.curves.display());
+            return Ok(());
+        }
+    };
     let report = train_task(&config, run.clone(), resume, &stop)?;
     let c = report.counters;
     if stop.is_raised() {
@@ -131,10 +188,14 @@ mod tests {
 
     #[test]
     fn every_shipped_preset_parses_into_its_task() {
-        let pm = load_config(Some("point-mass"), None).unwrap();
+        let task = |c: RunConfig| match c {
+            RunConfig::Task(t) => t,
+            RunConfig::Controller(_) => panic!("not a learning-core task"),
+        };
+        let pm = task(load_config(Some("point-mass"), None).unwrap());
         assert!(matches!(pm.task, Task::PointMass { .. }));
         assert_eq!((pm.train.env_steps, pm.train.seed), (64_000, 1));
-        let sk = load_config(Some("sokoban-easy"), None).unwrap();
+        let sk = task(load_config(Some("sokoban-easy"), None).unwrap());
         assert!(matches!(
             sk.task,
             Task::Sokoban {
@@ -144,11 +205,24 @@ mod tests {
             }
         ));
         assert_eq!(sk.train.learner.hidden, vec![128, 128]);
-        let pl = load_config(Some(&preset_name("planner", None).unwrap()), None).unwrap();
+        let pl = task(load_config(Some(&preset_name("planner", None).unwrap()), None).unwrap());
         assert!(matches!(pl.task, Task::Planner { .. }));
         assert_eq!(pl.eval_episodes, 1000);
         assert!(preset_name("point-mass", Some("cpu")).is_err());
-        let no = load_config(Some(&preset_name("controller", None).unwrap()), None).unwrap_err();
+        let RunConfig::Controller(ct) =
+            load_config(Some(&preset_name("controller", None).unwrap()), None).unwrap()
+        else {
+            panic!("the controller preset is a controller run");
+        };
+        assert_eq!((ct.task.dagger.envs, ct.task.dagger.env_steps), (16, 440_000));
+        assert_eq!(
+            ct.task.net,
+            mujoban_agent::learned_controller::ControllerNetConfig::default(),
+            "the preset's network is the default shape (the acting bench's)"
+        );
+        let no = load_config(Some(&preset_name("perception", None).unwrap()), None)
+            .err()
+            .unwrap();
         assert!(no.to_string().contains("cannot be trained yet"), "{no}");
         let e = TaskConfig::from_toml("[task]\nkind = \"point-mass\"\nbogus = 1\n", "x.toml").unwrap_err();
         assert!(e.to_string().contains("x.toml"), "{e}");

@@ -26,7 +26,12 @@ fn classical_agent_solves_a_small_level_end_to_end() {
     assert!(record.solved, "not solved: {record:?}");
     assert_eq!(record.reward, 12.0, "+1 for the first box, +11 for the last");
     assert_eq!(record.failure, None);
-    let [issued, completed, timed_out] = record.instructions;
+    let [issued, completed, timed_out, premature, missed] = record.instructions;
+    assert_eq!(
+        (premature, missed),
+        (0, 0),
+        "the privileged test neither completes early nor misses"
+    );
     assert_eq!(timed_out, 0);
     assert_eq!(
         completed,
@@ -48,6 +53,10 @@ fn evaluation_harness_writes_a_well_formed_table() {
     let seeds: std::collections::HashSet<u64> = report.episodes.iter().map(|e| e.seed).collect();
     assert_eq!(seeds.len(), 4, "distinct evaluation seeds");
     assert!(seeds.iter().all(|s| s & mujoban_agent::eval::EVAL_SEED_BIT != 0));
+    for d in &report.difficulties {
+        let r = d.instruction_rates();
+        assert_eq!((r.completion, r.precision, r.recall), (1.0, 1.0, 1.0), "{r:?}");
+    }
     let md = report.markdown();
     println!("{md}");
     let lines: Vec<&str> = md.lines().collect();
@@ -57,20 +66,22 @@ fn evaluation_harness_writes_a_well_formed_table() {
             .any(|l| l.starts_with("| agent | reward (hardest) | easy (1) | level 2 |"))
     );
     assert!(lines.iter().any(|l| l.starts_with("| true/oracle/scripted |")));
-    let rows = lines
+    // Per difficulty: a detail row (8 columns) and an instruction-rates row (4 columns).
+    let rows = |cols: usize| {
+        lines
+            .iter()
+            .filter(|l| {
+                (l.starts_with("| 1 |") || l.starts_with("| 2 |")) && l.matches('|').count() == cols + 1
+            })
+            .count()
+    };
+    assert_eq!((rows(8), rows(4)), (2, 2), "one row per difficulty in each table");
+    for l in lines
         .iter()
-        .filter(|l| l.starts_with("| 1 |") || l.starts_with("| 2 |"))
-        .count();
-    assert_eq!(rows, 2, "one detail row per difficulty");
-    for l in lines.iter().filter(|l| l.starts_with('|')) {
-        let header_cols = if l.contains("difficulty") || l.starts_with("| 1 |") || l.starts_with("| 2 |") {
-            9
-        } else {
-            5
-        };
-        if !l.starts_with("|---") {
-            assert_eq!(l.matches('|').count(), header_cols, "malformed row {l}");
-        }
+        .filter(|l| l.starts_with('|') && !l.starts_with("|---"))
+    {
+        let pipes = l.matches('|').count();
+        assert!(pipes == 9 || pipes == 5, "malformed row {l}");
     }
     let json = serde_json::to_string(&report).unwrap();
     assert!(json.contains("\"success_rate\""));

@@ -3,5 +3,6 @@
 
 mod classical;
 mod instructions;
+mod learned_controller;
 mod learned_planner;
 mod rules;

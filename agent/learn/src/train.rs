@@ -22,7 +22,7 @@ pub use config::{LearnerConfig, TrainConfig};
 pub use continuous::{ContinuousLearner, GaussianSnapshot};
 pub use discrete::{CategoricalSnapshot, DiscreteLearner};
 pub use eval::{EvalResult, evaluate};
-pub use nets::{Critic, GaussianPolicy};
+pub use nets::{Critic, GaussianPolicy, Touch, seeded_init};
 pub use trainer::{Counters, Trainer};
 
 use crate::error::Result;

@@ -97,6 +97,14 @@ pub struct InstructionStats {
     pub completed: u32,
     /// Instructions cut by the time limit.
     pub timed_out: u32,
+    /// Instructions the external completion signal ended while the privileged test did not
+    /// hold (false completions of a learned predictor; always 0 under the privileged source).
+    #[serde(default)]
+    pub premature: u32,
+    /// Instructions that timed out although the privileged test held on some step (missed
+    /// completions of a learned predictor; always 0 under the privileged source).
+    #[serde(default)]
+    pub missed: u32,
 }
 
 /// Struct-of-arrays outputs of the instruction layer after each step, `B` slots.
@@ -133,6 +141,8 @@ struct Slot {
     env_reward: f32,
     start_state: Vec<u8>,
     stats: InstructionStats,
+    /// The privileged test held on some step of the running instruction.
+    label_seen: bool,
 }
 
 /// The instruction state of every slot of a batch.
@@ -154,6 +164,7 @@ impl Instructions {
             env_reward: 0.0,
             start_state: Vec::new(),
             stats: InstructionStats::default(),
+            label_seen: false,
         };
         let out = InstructionBatch {
             instruction: vec![Action::COUNT as u8; slots],
@@ -221,6 +232,7 @@ impl Instructions {
         s.last = Some(instruction);
         s.steps = 0;
         s.env_reward = 0.0;
+        s.label_seen = false;
         if self.config.record_transitions {
             s.start_state.clear();
             s.start_state.extend_from_slice(obs.abstract_state);
@@ -235,6 +247,10 @@ impl Instructions {
     /// [`CompletionSource::External`]): `true` ends the running instruction as completed.
     pub fn report_completion(&mut self, slot: usize, completed: bool, obs: &ObsView) {
         if completed && self.slots[slot].goal.is_some() {
+            // The label of the latest step belongs to the running goal (issuing resets it).
+            if self.out.completed_label[slot] == 0 {
+                self.slots[slot].stats.premature += 1;
+            }
             self.end(slot, InstructionEnd::Completed, obs.abstract_state, false);
             self.out.completion_signal[slot] = 1.0;
         }
@@ -282,7 +298,10 @@ impl Instructions {
         let Some(goal) = s.goal.take() else { return };
         match end {
             InstructionEnd::Completed => s.stats.completed += 1,
-            InstructionEnd::TimedOut => s.stats.timed_out += 1,
+            InstructionEnd::TimedOut => {
+                s.stats.timed_out += 1;
+                s.stats.missed += s.label_seen as u32;
+            }
             InstructionEnd::EpisodeEnded => {}
         }
         self.out.ended[i] = 1;
@@ -325,6 +344,7 @@ impl Instructions {
             s.steps += 1;
             s.env_reward += batch.rewards[i];
             let label = goal.is_complete(&obs);
+            s.label_seen |= label;
             let timed_out = !label && s.steps >= self.config.time_limit;
             let v = Vec2::new(obs.walker_velocity[0], obs.walker_velocity[1]);
             let reward = self.config.reward.reward(&goal, v, label, timed_out);
@@ -423,7 +443,7 @@ mod tests {
             InstructionStats {
                 issued: 1,
                 completed: 1,
-                timed_out: 0
+                ..InstructionStats::default()
             }
         );
     }
@@ -464,5 +484,23 @@ mod tests {
         assert!(t.is_pending(0));
         assert_eq!(t.outputs().completion_signal[0], 1.0);
         assert_eq!(t.stats(0).completed, 1);
+        assert_eq!(t.stats(0).premature, 0, "the label held");
+
+        // Declared complete half a cell away from the target: a premature completion.
+        t.issue(0, Instruction::East, &b.slot(0));
+        let away = batch(start + Vec2::new(0.5, 0.0), StepType::Mid);
+        t.after_step(&away);
+        assert_eq!(t.outputs().completed_label[0], 0);
+        t.report_completion(0, true, &away.slot(0));
+        assert_eq!((t.stats(0).completed, t.stats(0).premature), (2, 1));
+
+        // Complete on a step but never declared so, then off the target until the limit:
+        // the timeout counts a missed completion.
+        t.issue(0, Instruction::East, &b.slot(0));
+        t.after_step(&batch(start + Vec2::new(1.0, 0.0), StepType::Mid));
+        assert_eq!(t.outputs().completed_label[0], 1);
+        t.after_step(&b);
+        t.after_step(&b);
+        assert_eq!((t.stats(0).timed_out, t.stats(0).missed), (1, 1));
     }
 }

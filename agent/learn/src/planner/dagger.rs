@@ -596,17 +596,7 @@ impl DaggerTrainer {
             Metric::TeacherShare,
             self.config.teacher_share(self.counters.env_steps),
         );
-        let dt = wall - w.wall_at;
-        if dt > 0.0 {
-            v.insert(
-                Metric::EnvStepsPerS,
-                (self.counters.env_steps - w.env_steps_at) as f64 / dt,
-            );
-            v.insert(
-                Metric::LearnerStepsPerS,
-                (self.counters.learner_steps - w.learner_steps_at) as f64 / dt,
-            );
-        }
+        line.insert_rates(w.env_steps_at, w.learner_steps_at, w.wall_at);
         *w = Window {
             env_steps_at: self.counters.env_steps,
             learner_steps_at: self.counters.learner_steps,

@@ -58,11 +58,23 @@ pub enum Metric {
     TeacherShare,
     /// Share of finished training episodes that ended in a deadlock (no solution left).
     Deadlock,
+    /// The controller's DAgger run: the student's instructions completed over those issued,
+    /// both counted within the logging window (so a window can exceed 1 when instructions
+    /// issued in an earlier window complete in it).
+    InstructionCompletion,
+    /// Mean control steps of the student's completed instructions.
+    InstructionSteps,
+    /// The completion predictor's loss (weighted binary cross-entropy).
+    LossCompletion,
+    /// Precision of the completion predictor on the steps the actors visited.
+    CompletionPrecision,
+    /// Recall of the completion predictor on the steps the actors visited.
+    CompletionRecall,
 }
 
 impl Metric {
     /// Every metric, in the order plots draw them.
-    pub const ALL: [Metric; 24] = [
+    pub const ALL: [Metric; 29] = [
         Metric::EpisodeReturn,
         Metric::EpisodeLength,
         Metric::Success,
@@ -87,6 +99,11 @@ impl Metric {
         Metric::TeacherAgreement,
         Metric::TeacherShare,
         Metric::Deadlock,
+        Metric::InstructionCompletion,
+        Metric::InstructionSteps,
+        Metric::LossCompletion,
+        Metric::CompletionPrecision,
+        Metric::CompletionRecall,
     ];
 
     /// The name in the JSON lines.
@@ -116,6 +133,11 @@ impl Metric {
             Metric::TeacherAgreement => "teacher_agreement",
             Metric::TeacherShare => "teacher_share",
             Metric::Deadlock => "deadlock",
+            Metric::InstructionCompletion => "instruction_completion",
+            Metric::InstructionSteps => "instruction_steps",
+            Metric::LossCompletion => "loss_completion",
+            Metric::CompletionPrecision => "completion_precision",
+            Metric::CompletionRecall => "completion_recall",
         }
     }
 
@@ -136,6 +158,22 @@ pub struct MetricsLine {
     pub wall_s: f64,
     /// The values logged.
     pub values: BTreeMap<Metric, f64>,
+}
+
+impl MetricsLine {
+    /// Adds env and learner steps per second since a previous line's counters
+    /// (`env_steps`, `learner_steps`, `wall_s` then); nothing when no time has passed.
+    pub fn insert_rates(&mut self, env_steps: u64, learner_steps: u64, wall_s: f64) {
+        let dt = self.wall_s - wall_s;
+        if dt > 0.0 {
+            let v = &mut self.values;
+            v.insert(Metric::EnvStepsPerS, (self.env_steps - env_steps) as f64 / dt);
+            v.insert(
+                Metric::LearnerStepsPerS,
+                (self.learner_steps - learner_steps) as f64 / dt,
+            );
+        }
+    }
 }
 
 /// Appends lines to a run's `metrics.jsonl`.

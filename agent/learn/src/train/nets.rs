@@ -96,7 +96,7 @@ pub(crate) fn values<const D: usize>(t: Tensor<D>) -> Vec<f32> {
 /// Builds modules with `build` from `seed` reproducibly: the backend's generator is global, so
 /// seeding it, building and initialising every (lazy) parameter happen under one lock, never
 /// interleaved with another learner's initialisation on another thread.
-pub(crate) fn seeded_init<T>(
+pub fn seeded_init<T>(
     device: &Device,
     seed: u64,
     build: impl FnOnce() -> Result<T>,
@@ -111,7 +111,7 @@ pub(crate) fn seeded_init<T>(
 }
 
 /// A visitor that reads every float parameter, forcing lazy initialisation.
-pub(crate) struct Touch;
+pub struct Touch;
 
 impl burn::module::ModuleVisitor for Touch {
     fn visit_float<const D: usize>(&mut self, param: &burn::module::Param<Tensor<D>>) {

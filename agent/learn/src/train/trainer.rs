@@ -419,15 +419,7 @@ impl<E: VecTask, L: Learner> Trainer<E, L> {
                 line.values.insert(*m, w.sums[k] / w.counts[k] as f64);
             }
         }
-        let dt = (wall - w.wall_at).max(1e-9);
-        line.values.insert(
-            Metric::EnvStepsPerS,
-            (self.counters.env_steps - w.env_steps_at) as f64 / dt,
-        );
-        line.values.insert(
-            Metric::LearnerStepsPerS,
-            (self.counters.learner_steps - w.learner_steps_at) as f64 / dt,
-        );
+        line.insert_rates(w.env_steps_at, w.learner_steps_at, w.wall_at);
         *w = Window {
             sums: vec![0.0; Metric::ALL.len()],
             counts: vec![0; Metric::ALL.len()],

@@ -1,0 +1,15 @@
+//! The learned controller and its completion predictor (AGENT.md section 2): the network
+//! ([`net`]), its inputs ([`inputs`]), the `cpu` recipe's DAgger run from the scripted
+//! controller ([`dagger`], with its [`dataset`]) and the deployable [`LearnedController`].
+
+pub mod controller;
+pub mod dagger;
+pub mod dataset;
+pub mod inputs;
+pub mod net;
+pub mod task;
+
+pub use controller::LearnedController;
+pub use dagger::{ControllerCounters, ControllerDagger, ControllerDaggerConfig};
+pub use net::{ControllerNet, ControllerNetConfig};
+pub use task::{ControllerReport, ControllerRunConfig, train_controller};

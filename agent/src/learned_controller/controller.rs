@@ -1,0 +1,110 @@
+//! The learned controller as a [`Controller`]: one slot's recurrent state over the shared
+//! network, and its completion predictor's verdict each step.
+
+use super::inputs::{FEATURES, IMAGE_BYTES, downsample, write_features};
+use super::net::{ControllerNet, SlotState, StepOutput};
+use crate::agent::Needs;
+use crate::controller::Controller;
+use crate::error::Result;
+use crate::modular::{Factory, ModularAgent};
+use crate::planner::Planner;
+use mujoban_sim::ObsView;
+use mujoban_sim::instruction::CompletionSource;
+use mujoban_sim::instruction::Goal;
+use std::path::Path;
+
+/// The learned controller and completion predictor of one slot.
+///
+/// Per step it runs the network once: [`Controller::predict_completion`] computes the step's
+/// outputs and [`Controller::act`] uses them unless the instruction ended in between (then it
+/// runs again from a fresh state with the new instruction), exactly as the DAgger run acted.
+#[derive(Clone, Debug)]
+pub struct LearnedController {
+    net: ControllerNet,
+    state: SlotState,
+    steps: u32,
+    previous_completion: bool,
+    completed: bool,
+    pending: Option<StepOutput>,
+    image: Vec<u8>,
+    features: Vec<f32>,
+}
+
+impl LearnedController {
+    /// A controller acting with `net`.
+    pub fn new(net: ControllerNet) -> LearnedController {
+        LearnedController {
+            state: net.initial_state(),
+            net,
+            steps: 0,
+            previous_completion: false,
+            completed: false,
+            pending: None,
+            image: vec![0; IMAGE_BYTES],
+            features: vec![0.0; FEATURES],
+        }
+    }
+
+    /// Loads the model folder `dir` (see [`ControllerNet::load`]).
+    pub fn load(dir: &Path) -> Result<LearnedController> {
+        if !dir.join(super::net::WEIGHTS_FILE).exists() {
+            return Err(crate::error::Error::NotTrained {
+                module: "controller",
+                command: "mujoban train controller --preset cpu",
+            });
+        }
+        Ok(LearnedController::new(ControllerNet::load(dir)?))
+    }
+
+    /// The modular agent `name` of this controller (cloned into every slot) and the planners
+    /// `make_planner` makes: it reads egocentric pixels and lets the completion predictor end
+    /// instructions.
+    pub fn into_agent(self, name: &str, make_planner: Factory<dyn Planner>) -> ModularAgent {
+        ModularAgent::new(name, make_planner, Box::new(move || Box::new(self.clone())))
+            .with_needs(Needs {
+                egocentric: true,
+                top_down: false,
+            })
+            .with_completion(CompletionSource::External)
+    }
+
+    fn forward(&mut self, goal: &Goal, obs: &ObsView, previous_completion: bool) -> StepOutput {
+        downsample(obs.egocentric, &mut self.image);
+        write_features(goal, obs, previous_completion, self.steps, &mut self.features);
+        let mut states = [&mut self.state];
+        let out = self
+            .net
+            .step(&self.image, &self.features, &mut states)
+            .expect("sizes fixed at construction");
+        out[0]
+    }
+}
+
+impl Controller for LearnedController {
+    fn begin(&mut self, _goal: &Goal, _obs: &ObsView) {
+        self.state.fill(0.0);
+        self.steps = 0;
+        self.previous_completion = std::mem::take(&mut self.completed);
+        self.pending = None;
+    }
+
+    fn act(&mut self, goal: &Goal, obs: &ObsView, action: &mut [f32]) {
+        let out = match self.pending.take() {
+            Some(out) => out,
+            None => {
+                let previous = std::mem::take(&mut self.previous_completion);
+                self.forward(goal, obs, previous)
+            }
+        };
+        action[..2].copy_from_slice(&out.mean);
+        self.steps += 1;
+    }
+
+    fn predict_completion(&mut self, goal: &Goal, obs: &ObsView) -> Option<bool> {
+        let out = self.forward(goal, obs, false);
+        let done = out.completion > 0.5;
+        self.completed = done;
+        self.pending = (!done).then_some(out);
+        Some(done)
+    }
+}

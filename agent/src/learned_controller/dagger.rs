@@ -1,0 +1,773 @@
+//! The controller's `cpu` recipe: behaviour cloning from the scripted controller with DAgger,
+//! in the physical world with pixels (a teacher-guided start, not the paper's MPO from
+//! scratch).
+//!
+//! `envs` hard levels play at once under the instruction layer. Each slot gets instructions
+//! from the oracle solver (with probability `solver_share`, so that the walker meets the
+//! states of real solutions, pushes included) or uniformly at random (infeasible moves and
+//! stays included). The scripted controller labels every step with its action; an
+//! instruction is executed by the teacher with probability beta (falling linearly to 0 over
+//! `teacher_decay_steps`), else by the student's mean action plus Gaussian noise.
+//!
+//! Instructions end by the completion predictor's say on steps where the privileged test
+//! holds, or after `hold` further complete steps (drawn per instruction in `0..=hold_max`),
+//! so the predictor sees positives beyond the first and learns when to speak, and the
+//! controller learns to hold its cell; a predictor that says "complete" too early does not
+//! end a training instruction. The completion loss weights each step by
+//! `1 + steps the predictor has missed` (AGENT.md section 2).
+//!
+//! The learner fits windows of `window` steps from the aggregated dataset: mean-squared error
+//! to the teacher's action plus the weighted cross-entropy of the completion head, the first
+//! `burn_in` steps of a window (from the stored, possibly stale, state) unscored unless an
+//! instruction starts before them.
+//!
+//! Acting and learning alternate by counters only. Every `segment_steps` env steps the run
+//! checkpoints (network, optimiser, dataset, generator, counters) and starts fresh episodes
+//! in every slot; a run resumed from such a checkpoint continues exactly as the uninterrupted
+//! one (physics worlds are not saved: the segment boundary is where none is running).
+
+use super::dataset::{Dataset, Row, Windows};
+use super::inputs::{FEATURES, IMAGE_BYTES, IMAGE_SIZE, downsample, write_features};
+use super::net::{
+    ACTIONS, ControllerModel, ControllerNet, ControllerNetConfig, SlotState, init_model, state_tensor,
+};
+use crate::controller::Controller;
+use crate::error::{Error, Result};
+use crate::oracle::OraclePlanner;
+use crate::planner::Planner;
+use crate::scripted::ScriptedController;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::prelude::*;
+use burn::tensor::activation::relu;
+use mujoban_learn::env::train_seed;
+use mujoban_learn::nn::input::{images, matrix};
+use mujoban_learn::nn::standard_normal;
+use mujoban_learn::rng::{RngState, SeededRng};
+use mujoban_learn::run::{
+    CheckpointReader, CheckpointWriter, Metric, MetricsLine, MetricsWriter, Progress, RunDir, StopFlag,
+};
+use mujoban_levels::Action;
+use mujoban_render::{PixelConfig, PixelVecEnv};
+use mujoban_sim::instruction::{CompletionSource, Instruction, InstructionConfig, InstructionEnv};
+use mujoban_sim::{BatchEnv, EnvConfig, VecEnv};
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Settings of the controller's DAgger run; every field has a default.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerDaggerConfig {
+    /// Seed of the network's initialisation, the training episodes and every random choice
+    /// (default 1).
+    pub seed: u64,
+    /// Worlds played at once (default 16).
+    pub envs: usize,
+    /// Env steps of the run, summed over slots (default 300,000).
+    pub env_steps: u64,
+    /// Env steps over which beta, the share of instructions the teacher executes, falls
+    /// linearly from 1 to 0 (default 100,000).
+    pub teacher_decay_steps: u64,
+    /// Share of instructions taken from the oracle solver; the rest are uniform over the five
+    /// (default 0.6).
+    pub solver_share: f64,
+    /// Standard deviation of the noise on the student's actions (default 0.1).
+    pub explore_std: f32,
+    /// Most extra complete steps before a training instruction ends without the predictor
+    /// (default 6).
+    pub hold_max: u32,
+    /// Rows kept in the dataset, over all slots (default 120,000).
+    pub dataset_capacity: usize,
+    /// Rows collected before the first learner step (default 4,000).
+    pub min_dataset: usize,
+    /// Steps per training window (default 16).
+    pub window: usize,
+    /// Leading steps of a window that only warm the state up (default 4).
+    pub burn_in: usize,
+    /// Windows per learner step (default 16).
+    pub batch_windows: usize,
+    /// Scored learner rows per inserted row (default 3).
+    pub samples_per_insert: f64,
+    /// Adam learning rate (default 5e-4).
+    pub lr: f64,
+    /// Weight of the completion loss against the action loss (default 0.5).
+    pub completion_weight: f32,
+    /// Learner steps between metrics lines (default 25).
+    pub log_every: u64,
+    /// Env steps between checkpoints, each starting fresh episodes (default 20,000).
+    pub segment_steps: u64,
+    /// Checkpoints kept (default 1: each holds the whole dataset).
+    pub keep_checkpoints: usize,
+    /// Show a progress bar (default true).
+    pub progress: bool,
+}
+
+impl Default for ControllerDaggerConfig {
+    fn default() -> Self {
+        ControllerDaggerConfig {
+            seed: 1,
+            envs: 16,
+            env_steps: 300_000,
+            teacher_decay_steps: 100_000,
+            solver_share: 0.6,
+            explore_std: 0.1,
+            hold_max: 6,
+            dataset_capacity: 120_000,
+            min_dataset: 4_000,
+            window: 16,
+            burn_in: 4,
+            batch_windows: 16,
+            samples_per_insert: 3.0,
+            lr: 5e-4,
+            completion_weight: 0.5,
+            log_every: 25,
+            segment_steps: 20_000,
+            keep_checkpoints: 1,
+            progress: true,
+        }
+    }
+}
+
+impl ControllerDaggerConfig {
+    /// Checks ranges.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |field: &str, why: &str| Err(Error::Config(format!("dagger.{field} {why}")));
+        for (field, v) in [
+            ("envs", self.envs as u64),
+            ("window", self.window as u64),
+            ("batch_windows", self.batch_windows as u64),
+            ("dataset_capacity", self.dataset_capacity as u64),
+            ("log_every", self.log_every),
+            ("segment_steps", self.segment_steps),
+            ("keep_checkpoints", self.keep_checkpoints as u64),
+        ] {
+            if v == 0 {
+                return bad(field, "must be positive");
+            }
+        }
+        if self.burn_in >= self.window {
+            return bad("burn_in", "must be smaller than window");
+        }
+        if !(0.0..=1.0).contains(&self.solver_share) {
+            return bad("solver_share", "must be in [0, 1]");
+        }
+        if !(self.lr > 0.0 && self.lr.is_finite()) || !(self.samples_per_insert > 0.0) {
+            return bad("lr / samples_per_insert", "must be positive");
+        }
+        if self.dataset_capacity / self.envs < 4 * self.window {
+            return bad("dataset_capacity", "must hold at least 4 windows per env");
+        }
+        Ok(())
+    }
+
+    /// Beta after `env_steps`.
+    pub fn teacher_share(&self, env_steps: u64) -> f64 {
+        if self.teacher_decay_steps == 0 {
+            return 0.0;
+        }
+        (1.0 - env_steps as f64 / self.teacher_decay_steps as f64).max(0.0)
+    }
+}
+
+/// Counters of a run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ControllerCounters {
+    /// Env steps, summed over slots.
+    pub env_steps: u64,
+    /// Learner (gradient) steps.
+    pub learner_steps: u64,
+    /// Episodes started (the seed index of the next one).
+    pub episodes: u64,
+    /// Instructions issued.
+    pub instructions: u64,
+    /// Wall time over all sessions, seconds.
+    pub wall_s: f64,
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+struct Window {
+    student_issued: u64,
+    student_completed: u64,
+    student_steps: f64,
+    tp: u64,
+    fp: u64,
+    fn_: u64,
+    loss_action: f64,
+    loss_completion: f64,
+    learner: u64,
+    env_steps_at: u64,
+    learner_steps_at: u64,
+    wall_at: f64,
+}
+
+#[derive(Serialize, Deserialize)]
+struct Saved {
+    counters: ControllerCounters,
+    window: Window,
+    rng: RngState,
+}
+
+fn count_prediction(w: &mut Window, said: bool, label: bool) {
+    match (said, label) {
+        (true, true) => w.tp += 1,
+        (true, false) => w.fp += 1,
+        (false, true) => w.fn_ += 1,
+        (false, false) => {}
+    }
+}
+
+/// One actor slot's modules and instruction state.
+struct Slot {
+    teacher: ScriptedController,
+    planner: OraclePlanner,
+    state: SlotState,
+    teacher_drives: bool,
+    hold: u32,
+    missed: u32,
+    steps: u32,
+}
+
+/// The controller's DAgger trainer.
+pub struct ControllerDagger {
+    config: ControllerDaggerConfig,
+    net_config: ControllerNetConfig,
+    device: Device,
+    model: ControllerModel,
+    opt: ModuleOptimizer,
+    dataset: Dataset,
+    rng: SeededRng,
+    env: InstructionEnv<PixelVecEnv>,
+    slots: Vec<Slot>,
+    counters: ControllerCounters,
+    window: Window,
+    run: Option<RunDir>,
+    metrics: Option<MetricsWriter>,
+    progress: Option<Progress>,
+    session: Instant,
+    wall_before: f64,
+}
+
+impl ControllerDagger {
+    /// A new run (in `run`, if given: it must hold no checkpoint yet).
+    pub fn new(
+        config: ControllerDaggerConfig,
+        net_config: ControllerNetConfig,
+        run: Option<RunDir>,
+    ) -> Result<ControllerDagger> {
+        config.validate()?;
+        net_config.validate()?;
+        if let Some(r) = &run
+            && CheckpointReader::latest(r)?.is_some()
+        {
+            return Err(Error::Config(format!(
+                "{} already has checkpoints; resume it instead",
+                r.root().display()
+            )));
+        }
+        let device = Device::flex().autodiff();
+        let model = init_model(&net_config, &device, config.seed)?;
+        let vec = VecEnv::new(EnvConfig::default(), config.envs)?;
+        let pixels = PixelVecEnv::new(vec, &PixelConfig::default())?;
+        if pixels.batch().egocentric_bytes() != 4 * IMAGE_BYTES {
+            return Err(Error::Config(
+                "the controller reads 64x64 egocentric renders".into(),
+            ));
+        }
+        let env = InstructionEnv::new(
+            pixels,
+            InstructionConfig {
+                completion: CompletionSource::External,
+                ..InstructionConfig::default()
+            },
+        );
+        let slots = (0..config.envs)
+            .map(|_| Slot {
+                teacher: ScriptedController::default(),
+                planner: OraclePlanner::default(),
+                state: vec![0.0; 2 * net_config.lstm_hidden],
+                teacher_drives: true,
+                hold: 0,
+                missed: 0,
+                steps: 0,
+            })
+            .collect();
+        let mut t = ControllerDagger {
+            dataset: Dataset::new(config.envs, config.dataset_capacity, 2 * net_config.lstm_hidden),
+            rng: SeededRng::new(config.seed ^ 0xc0_471e),
+            env,
+            slots,
+            counters: ControllerCounters::default(),
+            window: Window::default(),
+            metrics: match &run {
+                Some(r) => Some(MetricsWriter::open(&r.metrics(), Some(0))?),
+                None => None,
+            },
+            progress: config.progress.then(|| Progress::new(config.env_steps, 0)),
+            session: Instant::now(),
+            wall_before: 0.0,
+            opt: AdamConfig::new().init(),
+            model,
+            device,
+            net_config,
+            config,
+            run,
+        };
+        t.new_segment()?;
+        Ok(t)
+    }
+
+    /// Continues the run saved in `run` from its latest checkpoint.
+    pub fn resume(
+        config: ControllerDaggerConfig,
+        net_config: ControllerNetConfig,
+        run: RunDir,
+    ) -> Result<ControllerDagger> {
+        let r = CheckpointReader::latest(&run)?.ok_or_else(|| {
+            Error::Config(format!("{}: no checkpoint to resume from", run.root().display()))
+        })?;
+        let mut t = ControllerDagger::new(config, net_config, None)?;
+        t.model = r.module("controller", t.model.clone())?;
+        t.opt = r.optimizer("controller_opt", AdamConfig::new().init())?;
+        let path = r.path("dataset.bin");
+        let file =
+            std::fs::File::open(&path).map_err(|e| Error::Model(format!("{}: {e}", path.display())))?;
+        t.dataset = Dataset::load(&mut std::io::BufReader::new(file))
+            .map_err(|e| Error::Model(format!("{}: {e}", path.display())))?;
+        let saved: Saved = r.json("controller")?;
+        t.counters = saved.counters;
+        t.window = saved.window;
+        t.rng = SeededRng::from_state(saved.rng);
+        t.wall_before = t.counters.wall_s;
+        t.metrics = Some(MetricsWriter::open(&run.metrics(), Some(r.step()))?);
+        t.progress = t
+            .config
+            .progress
+            .then(|| Progress::new(t.config.env_steps, t.counters.env_steps));
+        t.run = Some(run);
+        t.new_segment()?;
+        Ok(t)
+    }
+
+    /// The counters so far.
+    pub fn counters(&self) -> ControllerCounters {
+        ControllerCounters {
+            wall_s: self.wall(),
+            ..self.counters
+        }
+    }
+
+    /// The current network, for acting.
+    pub fn net(&self) -> ControllerNet {
+        ControllerNet::new(self.net_config.clone(), &self.model)
+    }
+
+    /// The dataset so far.
+    pub fn dataset(&self) -> &Dataset {
+        &self.dataset
+    }
+
+    fn wall(&self) -> f64 {
+        self.wall_before + self.session.elapsed().as_secs_f64()
+    }
+
+    fn next_seed(&mut self) -> u64 {
+        let s = train_seed(self.config.seed, self.counters.episodes);
+        self.counters.episodes += 1;
+        s
+    }
+
+    /// Fresh episodes in every slot.
+    fn new_segment(&mut self) -> Result<()> {
+        let seeds: Vec<u64> = (0..self.slots.len()).map(|_| self.next_seed()).collect();
+        self.env.reset_with_seeds(&seeds)?;
+        for s in &mut self.slots {
+            s.planner.reset();
+        }
+        Ok(())
+    }
+
+    /// Runs until `until` env steps (at most the budget) or until `stop` is raised; with a
+    /// run folder it checkpoints at every segment boundary, when stopped and at the end.
+    pub fn run(&mut self, until: u64, stop: &StopFlag) -> Result<ControllerCounters> {
+        let until = until.min(self.config.env_steps);
+        while self.counters.env_steps < until {
+            if stop.is_raised() {
+                break;
+            }
+            let segment = self.counters.env_steps / self.config.segment_steps;
+            self.turn()?;
+            if self.counters.env_steps / self.config.segment_steps > segment {
+                if self.run.is_some() {
+                    self.checkpoint()?;
+                }
+                self.new_segment()?;
+            }
+        }
+        if self.run.is_some() && !self.counters.env_steps.is_multiple_of(self.config.segment_steps) {
+            self.checkpoint()?;
+        }
+        if let Some(p) = &self.progress {
+            p.finish();
+        }
+        Ok(self.counters())
+    }
+
+    fn turn(&mut self) -> Result<()> {
+        let c = &self.config;
+        let scored = (c.window - c.burn_in) as u64 * c.batch_windows as u64;
+        let may_learn = self.dataset.len() >= c.min_dataset.max(1)
+            && self.dataset.windows(c.window) > 0
+            && ((self.counters.learner_steps + 1) * scored) as f64
+                <= c.samples_per_insert * self.dataset.inserted() as f64;
+        if may_learn { self.learn() } else { self.act() }
+    }
+
+    /// Picks a training instruction for slot `i`.
+    fn instruction(&mut self, i: usize) -> Instruction {
+        let from_solver = self.rng.random::<f64>() < self.config.solver_share;
+        let obs = self.env.batch().slot(i);
+        let planned = self.slots[i].planner.plan(&obs);
+        if from_solver && !self.slots[i].planner.stuck() {
+            planned
+        } else {
+            Action::ALL[self.rng.below(Action::COUNT)]
+        }
+    }
+
+    fn act(&mut self) -> Result<()> {
+        let b = self.slots.len();
+        let net = self.net();
+        let beta = self.config.teacher_share(self.counters.env_steps);
+        let mut small = vec![0u8; b * IMAGE_BYTES];
+        {
+            let batch = self.env.batch();
+            let ego = batch.egocentric_bytes();
+            for i in 0..b {
+                downsample(
+                    &batch.egocentric[i * ego..(i + 1) * ego],
+                    &mut small[i * IMAGE_BYTES..(i + 1) * IMAGE_BYTES],
+                );
+            }
+        }
+        let mut actions = vec![0.0f32; b * ACTIONS];
+        // Phase A: slots continuing an instruction: the completion predictor's say and,
+        // unless the instruction ends, this step's action.
+        let continuing: Vec<usize> = (0..b)
+            .filter(|&i| {
+                let batch = self.env.batch();
+                !batch.is_first(i) && !batch.is_last(i) && self.env.instructions().goal(i).is_some()
+            })
+            .collect();
+        let mut completed_now = vec![false; b];
+        if !continuing.is_empty() {
+            let mut features = vec![0.0f32; continuing.len() * FEATURES];
+            let mut imgs = Vec::with_capacity(continuing.len() * IMAGE_BYTES);
+            let before: Vec<SlotState> = continuing.iter().map(|&i| self.slots[i].state.clone()).collect();
+            for (k, &i) in continuing.iter().enumerate() {
+                let goal = *self.env.instructions().goal(i).expect("filtered");
+                let obs = self.env.batch().slot(i);
+                write_features(
+                    &goal,
+                    &obs,
+                    false,
+                    self.slots[i].steps,
+                    &mut features[k * FEATURES..(k + 1) * FEATURES],
+                );
+                imgs.extend_from_slice(&small[i * IMAGE_BYTES..(i + 1) * IMAGE_BYTES]);
+            }
+            let mut states: Vec<SlotState> = before.clone();
+            let mut refs: Vec<&mut SlotState> = states.iter_mut().collect();
+            let out = net.step(&imgs, &features, &mut refs)?;
+            for (k, &i) in continuing.iter().enumerate() {
+                let label = self.env.instructions().outputs().completed_label[i] != 0;
+                let said = out[k].completion > 0.5;
+                count_prediction(&mut self.window, said, label);
+                let s = &mut self.slots[i];
+                let weight = 1.0 + s.missed as f32;
+                if label && !said {
+                    s.missed += 1;
+                }
+                let ends = label && (said || s.hold == 0);
+                if label && !ends {
+                    s.hold -= 1;
+                }
+                let mut row = Row {
+                    image: &imgs[k * IMAGE_BYTES..(k + 1) * IMAGE_BYTES],
+                    features: &features[k * FEATURES..(k + 1) * FEATURES],
+                    state: &before[k],
+                    action: [0.0; ACTIONS],
+                    act: !ends,
+                    label,
+                    weight,
+                    start: false,
+                };
+                if ends {
+                    if !s.teacher_drives {
+                        self.window.student_completed += 1;
+                        self.window.student_steps += s.steps as f64;
+                    }
+                    self.dataset.push(i, &row);
+                    let (batch, instructions) = self.env.parts();
+                    instructions.report_completion(i, true, &batch.slot(i));
+                    completed_now[i] = true;
+                    continue;
+                }
+                let goal = *self.env.instructions().goal(i).expect("filtered");
+                let obs = self.env.batch().slot(i);
+                let s = &mut self.slots[i];
+                s.teacher.act(&goal, &obs, &mut row.action);
+                s.state = states[k].clone();
+                s.steps += 1;
+                let executed = if s.teacher_drives { None } else { Some(out[k].mean) };
+                self.executed(
+                    executed,
+                    &row.action,
+                    &mut actions[i * ACTIONS..(i + 1) * ACTIONS],
+                );
+                self.dataset.push(i, &row);
+            }
+        }
+        // Phase B: slots waiting for an instruction get one.
+        let pending: Vec<usize> = (0..b)
+            .filter(|&i| !self.env.batch().is_last(i) && self.env.instructions().is_pending(i))
+            .collect();
+        if !pending.is_empty() {
+            let mut features = vec![0.0f32; pending.len() * FEATURES];
+            let mut imgs = Vec::with_capacity(pending.len() * IMAGE_BYTES);
+            for (k, &i) in pending.iter().enumerate() {
+                if self.env.batch().is_first(i) {
+                    self.slots[i].planner.reset();
+                }
+                let instruction = self.instruction(i);
+                let (batch, instructions) = self.env.parts();
+                let obs = batch.slot(i);
+                instructions.issue(i, instruction, &obs);
+                let goal = *instructions.goal(i).expect("just issued");
+                let hold = self.rng.random_range(0..=self.config.hold_max);
+                let teacher_drives = self.rng.random::<f64>() < beta;
+                let s = &mut self.slots[i];
+                s.teacher.begin(&goal, &obs);
+                s.state.fill(0.0);
+                s.hold = hold;
+                s.missed = 0;
+                s.steps = 0;
+                s.teacher_drives = teacher_drives;
+                if !teacher_drives {
+                    self.window.student_issued += 1;
+                }
+                self.counters.instructions += 1;
+                write_features(
+                    &goal,
+                    &obs,
+                    completed_now[i],
+                    0,
+                    &mut features[k * FEATURES..(k + 1) * FEATURES],
+                );
+                imgs.extend_from_slice(&small[i * IMAGE_BYTES..(i + 1) * IMAGE_BYTES]);
+            }
+            let mut states: Vec<SlotState> = pending.iter().map(|&i| self.slots[i].state.clone()).collect();
+            let zero = states[0].clone();
+            let mut refs: Vec<&mut SlotState> = states.iter_mut().collect();
+            let out = net.step(&imgs, &features, &mut refs)?;
+            for (k, &i) in pending.iter().enumerate() {
+                let goal = *self.env.instructions().goal(i).expect("issued");
+                let obs = self.env.batch().slot(i);
+                let label = goal.is_complete(&obs);
+                let mut row = Row {
+                    image: &imgs[k * IMAGE_BYTES..(k + 1) * IMAGE_BYTES],
+                    features: &features[k * FEATURES..(k + 1) * FEATURES],
+                    state: &zero,
+                    action: [0.0; ACTIONS],
+                    act: true,
+                    label,
+                    weight: 1.0,
+                    start: true,
+                };
+                count_prediction(&mut self.window, out[k].completion > 0.5, label);
+                let s = &mut self.slots[i];
+                s.teacher.act(&goal, &obs, &mut row.action);
+                s.state = states[k].clone();
+                s.steps = 1;
+                let executed = if s.teacher_drives { None } else { Some(out[k].mean) };
+                self.executed(
+                    executed,
+                    &row.action,
+                    &mut actions[i * ACTIONS..(i + 1) * ACTIONS],
+                );
+                self.dataset.push(i, &row);
+            }
+        }
+        // Slots whose episode just ended reset on this step: name their next episode's seed.
+        for i in 0..b {
+            if self.env.batch().is_last(i) {
+                let seed = self.next_seed();
+                self.env.env_mut().set_next_seed(i, seed);
+            }
+        }
+        self.env.step(&actions)?;
+        self.counters.env_steps += b as u64;
+        if let Some(p) = &self.progress {
+            p.update(
+                self.counters.env_steps,
+                format!(
+                    "{} rows, {} learner steps",
+                    self.dataset.inserted(),
+                    self.counters.learner_steps
+                ),
+            );
+        }
+        Ok(())
+    }
+
+    /// Writes the executed action: the teacher's (`student` is `None`) or the student's mean
+    /// plus exploration noise.
+    fn executed(&mut self, student: Option<[f32; ACTIONS]>, teacher: &[f32; ACTIONS], out: &mut [f32]) {
+        match student {
+            None => out.copy_from_slice(teacher),
+            Some(mean) => {
+                let noise = standard_normal(ACTIONS, &mut self.rng);
+                for j in 0..ACTIONS {
+                    out[j] = (mean[j] + self.config.explore_std * noise[j]).clamp(-1.0, 1.0);
+                }
+            }
+        }
+    }
+
+    /// The scored-step mask `[N, T]`: steps from `burn_in` on, and every step at or after an
+    /// instruction start inside the window (its state is exact).
+    fn mask(&self, starts: &[f32], n: usize) -> Vec<f32> {
+        let t = self.config.window;
+        let mut mask = vec![0.0f32; n * t];
+        for w in 0..n {
+            let mut exact = false;
+            for j in 0..t {
+                exact |= starts[w * t + j] > 0.0;
+                if exact || j >= self.config.burn_in {
+                    mask[w * t + j] = 1.0;
+                }
+            }
+        }
+        mask
+    }
+
+    fn learn(&mut self) -> Result<()> {
+        let (n, t) = (self.config.batch_windows, self.config.window);
+        let mut w = Windows::default();
+        self.dataset.sample(&mut self.rng, n, t, &mut w);
+        let d = &self.device;
+        let x =
+            images(&w.images, n * t, IMAGE_SIZE, IMAGE_SIZE, d)?.reshape([n, t, 3, IMAGE_SIZE, IMAGE_SIZE]);
+        let f = matrix(&w.features, n * t, FEATURES, d)?.reshape([n, t, FEATURES]);
+        let hidden = self.net_config.lstm_hidden;
+        let refs: Vec<&[f32]> = w.states.chunks(2 * hidden).collect();
+        let state = state_tensor(&refs, hidden, d)?;
+        let starts = matrix(&w.starts, n, t, d)?;
+        let mask = self.mask(&w.starts, n);
+        let act_mask: Vec<f32> = mask.iter().zip(&w.act).map(|(m, a)| m * a).collect();
+        let scored_actions = act_mask.iter().sum::<f32>().max(1.0);
+        let comp_mask: Vec<f32> = mask.iter().zip(&w.weights).map(|(m, w)| m * w).collect();
+        let scored_completion = comp_mask.iter().sum::<f32>().max(1.0);
+        let out = self.model.forward(x, f, Some(state), starts);
+        let target = matrix(&w.actions, n * t, ACTIONS, d)?.reshape([n, t, ACTIONS]);
+        let act_mask_t = matrix(&act_mask, n, t, d)?;
+        let se = (out.mean - target)
+            .powf_scalar(2.0)
+            .sum_dim(2)
+            .squeeze_dim::<2>(2);
+        let loss_action = (se * act_mask_t).sum().div_scalar(scored_actions);
+        let logit = out.completion.squeeze_dim::<2>(2);
+        let y = matrix(&w.labels, n, t, d)?;
+        // Binary cross-entropy with logits, stably: max(x, 0) - x y + log(1 + exp(-|x|)).
+        let bce = relu(logit.clone()) - logit.clone() * y + logit.abs().neg().exp().add_scalar(1.0).log();
+        let loss_completion = (bce * matrix(&comp_mask, n, t, d)?)
+            .sum()
+            .div_scalar(scored_completion);
+        let loss = loss_action.clone() + loss_completion.clone().mul_scalar(self.config.completion_weight);
+        let grads = GradientsParams::from_grads(loss.backward(), &self.model);
+        self.model = self.opt.step(self.config.lr, self.model.clone(), grads);
+        let scalar = |t: Tensor<1>| t.into_data().try_to_vec::<f32>().expect("float loss")[0] as f64;
+        self.window.loss_action += scalar(loss_action);
+        self.window.loss_completion += scalar(loss_completion);
+        self.window.learner += 1;
+        self.counters.learner_steps += 1;
+        if self.counters.learner_steps.is_multiple_of(self.config.log_every) {
+            self.log()?;
+        }
+        Ok(())
+    }
+
+    fn log(&mut self) -> Result<()> {
+        let wall = self.wall();
+        let w = &mut self.window;
+        let mut line = MetricsLine {
+            learner_steps: self.counters.learner_steps,
+            env_steps: self.counters.env_steps,
+            wall_s: wall,
+            ..MetricsLine::default()
+        };
+        let v = &mut line.values;
+        if w.student_issued > 0 {
+            v.insert(
+                Metric::InstructionCompletion,
+                w.student_completed as f64 / w.student_issued as f64,
+            );
+        }
+        if w.student_completed > 0 {
+            v.insert(
+                Metric::InstructionSteps,
+                w.student_steps / w.student_completed as f64,
+            );
+        }
+        if w.tp + w.fp > 0 {
+            v.insert(Metric::CompletionPrecision, w.tp as f64 / (w.tp + w.fp) as f64);
+        }
+        if w.tp + w.fn_ > 0 {
+            v.insert(Metric::CompletionRecall, w.tp as f64 / (w.tp + w.fn_) as f64);
+        }
+        if w.learner > 0 {
+            v.insert(Metric::LossImitation, w.loss_action / w.learner as f64);
+            v.insert(Metric::LossCompletion, w.loss_completion / w.learner as f64);
+        }
+        v.insert(
+            Metric::TeacherShare,
+            self.config.teacher_share(self.counters.env_steps),
+        );
+        line.insert_rates(w.env_steps_at, w.learner_steps_at, w.wall_at);
+        *w = Window {
+            env_steps_at: self.counters.env_steps,
+            learner_steps_at: self.counters.learner_steps,
+            wall_at: wall,
+            ..Window::default()
+        };
+        if let Some(m) = &mut self.metrics {
+            m.write(&line)?;
+        }
+        Ok(())
+    }
+
+    /// Writes a checkpoint now and the current network to the run's `model/` folder.
+    pub fn checkpoint(&mut self) -> Result<()> {
+        let Some(run) = &self.run else {
+            return Err(Error::Config(
+                "controller dagger: no run folder to checkpoint into".into(),
+            ));
+        };
+        let c = CheckpointWriter::begin(run, self.counters.learner_steps)?;
+        c.module("controller", &self.model)?;
+        c.optimizer("controller_opt", &self.opt)?;
+        let mut bytes = Vec::new();
+        self.dataset
+            .save(&mut bytes)
+            .map_err(|e| Error::Model(format!("dataset: {e}")))?;
+        c.bytes("dataset.bin", &bytes)?;
+        let saved = Saved {
+            counters: self.counters(),
+            window: self.window.clone(),
+            rng: self.rng.state(),
+        };
+        c.json("controller", &saved)?;
+        c.commit(self.config.keep_checkpoints)?;
+        self.net().save(&run.root().join("model"))?;
+        Ok(())
+    }
+}

@@ -1,0 +1,328 @@
+//! The aggregated DAgger dataset of the controller: per actor slot, a ring of the rows it
+//! produced in order (so that fixed-length windows are contiguous in time), each row one
+//! network step: the input image and features, the recurrent state before the step (as the
+//! actor computed it), the teacher's action and the completion label.
+//!
+//! Windows are sampled uniformly over every stored row that starts one, by a seeded
+//! generator; the oldest rows of a slot are overwritten once its ring is full.
+
+use super::inputs::{FEATURES, IMAGE_BYTES};
+use super::net::ACTIONS;
+use mujoban_learn::rng::SeededRng;
+use rand::Rng;
+use std::io::{self, Read, Write};
+
+/// One network step of one slot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row<'a> {
+    /// The input image, `[32, 32, 3]` bytes.
+    pub image: &'a [u8],
+    /// The vector inputs, [`FEATURES`] values.
+    pub features: &'a [f32],
+    /// The recurrent state before the step (hidden then cell).
+    pub state: &'a [f32],
+    /// The teacher's action for this step.
+    pub action: [f32; ACTIONS],
+    /// Whether the action is a training target (0 on the step where an instruction is
+    /// declared complete: no action is taken under it).
+    pub act: bool,
+    /// The privileged completion label of the step.
+    pub label: bool,
+    /// Weight of the completion loss on this step (1 + steps the predictor has missed).
+    pub weight: f32,
+    /// An instruction starts here (the state is zero).
+    pub start: bool,
+}
+
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Ring {
+    images: Vec<u8>,
+    features: Vec<f32>,
+    states: Vec<f32>,
+    actions: Vec<f32>,
+    flags: Vec<u8>,
+    weights: Vec<f32>,
+    /// Next write position.
+    head: usize,
+    len: usize,
+}
+
+const ACT: u8 = 1;
+const LABEL: u8 = 2;
+const START: u8 = 4;
+
+/// A batch of windows, flattened `[N, T, ...]`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Windows {
+    /// `[N, T, 32, 32, 3]` bytes.
+    pub images: Vec<u8>,
+    /// `[N, T, FEATURES]`.
+    pub features: Vec<f32>,
+    /// `[N, 2 * hidden]`: the state before each window's first step.
+    pub states: Vec<f32>,
+    /// `[N, T, 2]`.
+    pub actions: Vec<f32>,
+    /// `[N, T]` 1 where the action is a target.
+    pub act: Vec<f32>,
+    /// `[N, T]` completion labels.
+    pub labels: Vec<f32>,
+    /// `[N, T]` completion loss weights.
+    pub weights: Vec<f32>,
+    /// `[N, T]` 1 where an instruction starts.
+    pub starts: Vec<f32>,
+}
+
+/// The dataset: `slots` rings of `capacity / slots` rows each.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dataset {
+    rings: Vec<Ring>,
+    per_slot: usize,
+    state_len: usize,
+    inserted: u64,
+}
+
+impl Dataset {
+    /// An empty dataset for `slots` actors, `capacity` rows in all, states of `state_len`.
+    pub fn new(slots: usize, capacity: usize, state_len: usize) -> Dataset {
+        let per_slot = (capacity / slots.max(1)).max(1);
+        Dataset {
+            rings: vec![Ring::default(); slots],
+            per_slot,
+            state_len,
+            inserted: 0,
+        }
+    }
+
+    /// Rows stored.
+    pub fn len(&self) -> usize {
+        self.rings.iter().map(|r| r.len).sum()
+    }
+
+    /// Whether nothing is stored.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Rows ever inserted.
+    pub fn inserted(&self) -> u64 {
+        self.inserted
+    }
+
+    /// Appends `row` to slot `slot`'s ring.
+    ///
+    /// # Panics
+    /// If the row's sizes are wrong or `slot` is out of range.
+    pub fn push(&mut self, slot: usize, row: &Row) {
+        assert_eq!(row.image.len(), IMAGE_BYTES);
+        assert_eq!(row.features.len(), FEATURES);
+        assert_eq!(row.state.len(), self.state_len);
+        let cap = self.per_slot;
+        let r = &mut self.rings[slot];
+        let flags = (row.act as u8 * ACT) | (row.label as u8 * LABEL) | (row.start as u8 * START);
+        if r.len < cap {
+            r.images.extend_from_slice(row.image);
+            r.features.extend_from_slice(row.features);
+            r.states.extend_from_slice(row.state);
+            r.actions.extend_from_slice(&row.action);
+            r.flags.push(flags);
+            r.weights.push(row.weight);
+            r.len += 1;
+        } else {
+            let i = r.head;
+            r.images[i * IMAGE_BYTES..(i + 1) * IMAGE_BYTES].copy_from_slice(row.image);
+            r.features[i * FEATURES..(i + 1) * FEATURES].copy_from_slice(row.features);
+            let s = self.state_len;
+            r.states[i * s..(i + 1) * s].copy_from_slice(row.state);
+            r.actions[i * ACTIONS..(i + 1) * ACTIONS].copy_from_slice(&row.action);
+            r.flags[i] = flags;
+            r.weights[i] = row.weight;
+        }
+        r.head = (r.head + 1) % cap;
+        self.inserted += 1;
+    }
+
+    /// Windows of `t` rows that can start in slot `slot`'s ring.
+    fn starts_in(&self, slot: usize, t: usize) -> usize {
+        (self.rings[slot].len + 1).saturating_sub(t)
+    }
+
+    /// Windows of `t` rows that can be sampled.
+    pub fn windows(&self, t: usize) -> usize {
+        (0..self.rings.len()).map(|s| self.starts_in(s, t)).sum()
+    }
+
+    /// Samples `n` windows of `t` consecutive rows, uniformly over every possible start.
+    ///
+    /// # Panics
+    /// If no window of `t` rows exists.
+    pub fn sample(&self, rng: &mut SeededRng, n: usize, t: usize, out: &mut Windows) {
+        let total = self.windows(t);
+        assert!(total > 0, "no window of {t} rows yet");
+        *out = Windows::default();
+        for _ in 0..n {
+            let mut k = rng.random_range(0..total);
+            let mut slot = 0;
+            while k >= self.starts_in(slot, t) {
+                k -= self.starts_in(slot, t);
+                slot += 1;
+            }
+            let r = &self.rings[slot];
+            // Logical index 0 is the oldest row.
+            let oldest = if r.len < self.per_slot { 0 } else { r.head };
+            let physical = |j: usize| (oldest + j) % self.per_slot;
+            let s = self.state_len;
+            let first = physical(k);
+            out.states
+                .extend_from_slice(&r.states[first * s..(first + 1) * s]);
+            for j in k..k + t {
+                let i = physical(j);
+                out.images
+                    .extend_from_slice(&r.images[i * IMAGE_BYTES..(i + 1) * IMAGE_BYTES]);
+                out.features
+                    .extend_from_slice(&r.features[i * FEATURES..(i + 1) * FEATURES]);
+                out.actions
+                    .extend_from_slice(&r.actions[i * ACTIONS..(i + 1) * ACTIONS]);
+                let f = r.flags[i];
+                out.act.push((f & ACT != 0) as u8 as f32);
+                out.labels.push((f & LABEL != 0) as u8 as f32);
+                out.starts.push((f & START != 0) as u8 as f32);
+                out.weights.push(r.weights[i]);
+            }
+        }
+    }
+
+    /// Writes the dataset (little-endian, versioned).
+    pub fn save(&self, w: &mut impl Write) -> io::Result<()> {
+        w.write_all(b"MJCD1")?;
+        for v in [self.rings.len(), self.per_slot, self.state_len] {
+            w.write_all(&(v as u64).to_le_bytes())?;
+        }
+        w.write_all(&self.inserted.to_le_bytes())?;
+        for r in &self.rings {
+            w.write_all(&(r.head as u64).to_le_bytes())?;
+            w.write_all(&(r.len as u64).to_le_bytes())?;
+            w.write_all(&r.images)?;
+            w.write_all(&r.flags)?;
+            for v in [&r.features, &r.states, &r.actions, &r.weights] {
+                for x in v.iter() {
+                    w.write_all(&x.to_le_bytes())?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Reads a dataset written by [`Dataset::save`].
+    pub fn load(r: &mut impl Read) -> io::Result<Dataset> {
+        let mut magic = [0u8; 5];
+        r.read_exact(&mut magic)?;
+        if &magic != b"MJCD1" {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidData,
+                "not a controller dataset",
+            ));
+        }
+        let u64s = |n: usize, r: &mut dyn Read| -> io::Result<Vec<u64>> {
+            (0..n)
+                .map(|_| {
+                    let mut b = [0u8; 8];
+                    r.read_exact(&mut b)?;
+                    Ok(u64::from_le_bytes(b))
+                })
+                .collect()
+        };
+        let h = u64s(4, r)?;
+        let (slots, per_slot, state_len, inserted) = (h[0] as usize, h[1] as usize, h[2] as usize, h[3]);
+        let floats = |n: usize, r: &mut dyn Read| -> io::Result<Vec<f32>> {
+            let mut bytes = vec![0u8; n * 4];
+            r.read_exact(&mut bytes)?;
+            Ok(bytes
+                .chunks_exact(4)
+                .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+                .collect())
+        };
+        let mut rings = Vec::with_capacity(slots);
+        for _ in 0..slots {
+            let hl = u64s(2, r)?;
+            let (head, len) = (hl[0] as usize, hl[1] as usize);
+            if len > per_slot || head >= per_slot.max(1) {
+                return Err(io::Error::new(io::ErrorKind::InvalidData, "ring out of range"));
+            }
+            let mut images = vec![0u8; len * IMAGE_BYTES];
+            r.read_exact(&mut images)?;
+            let mut flags = vec![0u8; len];
+            r.read_exact(&mut flags)?;
+            rings.push(Ring {
+                images,
+                flags,
+                features: floats(len * FEATURES, r)?,
+                states: floats(len * state_len, r)?,
+                actions: floats(len * ACTIONS, r)?,
+                weights: floats(len, r)?,
+                head,
+                len,
+            });
+        }
+        Ok(Dataset {
+            rings,
+            per_slot,
+            state_len,
+            inserted,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(v: u8, image: &mut Vec<u8>, features: &mut Vec<f32>, state: &mut Vec<f32>) -> Row<'static> {
+        *image = vec![v; IMAGE_BYTES];
+        *features = vec![v as f32; FEATURES];
+        *state = vec![v as f32; 4];
+        let (i, f, s) = (
+            image.clone().leak(),
+            features.clone().leak(),
+            state.clone().leak(),
+        );
+        Row {
+            image: i,
+            features: f,
+            state: s,
+            action: [v as f32, -(v as f32)],
+            act: v % 2 == 0,
+            label: v % 3 == 0,
+            weight: 1.0 + v as f32,
+            start: v % 4 == 0,
+        }
+    }
+
+    #[test]
+    fn windows_are_contiguous_in_a_slot_and_the_ring_overwrites_the_oldest() {
+        let mut d = Dataset::new(2, 10, 4);
+        let (mut i, mut f, mut s) = (Vec::new(), Vec::new(), Vec::new());
+        for v in 0..8u8 {
+            d.push(0, &row(v, &mut i, &mut f, &mut s));
+        }
+        d.push(1, &row(100, &mut i, &mut f, &mut s));
+        // Slot 0 keeps its last 5 rows (3..8); slot 1 has one row, too short for a window of 2.
+        assert_eq!(d.len(), 6);
+        assert_eq!(d.inserted(), 9);
+        assert_eq!(d.windows(2), 4);
+        let mut rng = SeededRng::new(3);
+        let mut w = Windows::default();
+        for _ in 0..20 {
+            d.sample(&mut rng, 1, 2, &mut w);
+            let first = w.features[0];
+            assert!((3.0..=6.0).contains(&first), "window starts at {first}");
+            assert_eq!(w.features[FEATURES], first + 1.0, "consecutive rows");
+            assert_eq!(w.states, vec![first; 4], "state before the first row");
+            assert_eq!(w.actions[..2], [first, -first]);
+            assert_eq!(w.act[0], (first as u8 % 2 == 0) as u8 as f32);
+            assert_eq!(w.starts[1], ((first as u8 + 1) % 4 == 0) as u8 as f32);
+        }
+        let mut bytes = Vec::new();
+        d.save(&mut bytes).unwrap();
+        assert_eq!(Dataset::load(&mut bytes.as_slice()).unwrap(), d);
+    }
+}

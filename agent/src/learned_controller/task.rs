@@ -1,0 +1,100 @@
+//! The controller's run configuration (a preset in `presets/controller-*.toml`, saved into
+//! the run folder before step 0) and the whole training run: DAgger, then the model folder
+//! and the curves.
+
+use super::dagger::{ControllerCounters, ControllerDagger, ControllerDaggerConfig};
+use super::net::ControllerNetConfig;
+use crate::error::{Error, Result};
+use mujoban_learn::run::{RunDir, StopFlag, plot};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// The `[task]` table of a controller run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerTask {
+    /// Always `"controller"` (what tells a controller run from the learning core's tasks).
+    pub kind: String,
+    /// The network.
+    #[serde(default)]
+    pub net: ControllerNetConfig,
+    /// The DAgger run.
+    #[serde(default)]
+    pub dagger: ControllerDaggerConfig,
+}
+
+/// A whole controller run configuration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerRunConfig {
+    /// The task.
+    pub task: ControllerTask,
+}
+
+/// The `kind` of controller runs.
+pub const KIND: &str = "controller";
+
+impl ControllerRunConfig {
+    /// Parses a TOML config (`source` names it in errors).
+    pub fn from_toml(text: &str, source: impl Into<PathBuf>) -> Result<ControllerRunConfig> {
+        let source = source.into();
+        let c: ControllerRunConfig =
+            toml::from_str(text).map_err(|e| Error::Config(format!("{}: {e}", source.display())))?;
+        if c.task.kind != KIND {
+            return Err(Error::Config(format!(
+                "{}: task.kind is {:?}, not {KIND:?}",
+                source.display(),
+                c.task.kind
+            )));
+        }
+        c.task.net.validate()?;
+        c.task.dagger.validate()?;
+        Ok(c)
+    }
+
+    /// Whether `text` is a controller run's config (its `task.kind` is `"controller"`).
+    pub fn is_controller(text: &str) -> bool {
+        toml::from_str::<toml::Table>(text)
+            .ok()
+            .and_then(|t| t.get("task")?.get("kind")?.as_str().map(|k| k == KIND))
+            .unwrap_or(false)
+    }
+}
+
+/// What a finished (or stopped) controller run reports.
+#[derive(Clone, Debug)]
+pub struct ControllerReport {
+    /// The run's counters.
+    pub counters: ControllerCounters,
+    /// The model folder written (`model/` in the run folder).
+    pub model: PathBuf,
+    /// The curves.
+    pub curves: PathBuf,
+}
+
+/// Trains (or, with `resume`, continues) the run in `run`.
+pub fn train_controller(
+    config: &ControllerRunConfig,
+    run: RunDir,
+    resume: bool,
+    stop: &StopFlag,
+) -> Result<ControllerReport> {
+    let t = &config.task;
+    if !resume {
+        run.save_config(config)?;
+    }
+    let mut trainer = if resume {
+        ControllerDagger::resume(t.dagger.clone(), t.net.clone(), run.clone())?
+    } else {
+        ControllerDagger::new(t.dagger.clone(), t.net.clone(), Some(run.clone()))?
+    };
+    let counters = trainer.run(u64::MAX, stop)?;
+    let model = run.root().join("model");
+    trainer.net().save(&model)?;
+    let curves = plot(&run)?;
+    Ok(ControllerReport {
+        counters,
+        model,
+        curves,
+    })
+}

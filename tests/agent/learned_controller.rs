@@ -1,0 +1,211 @@
+//! The learned controller: its DAgger run resumes exactly at a segment boundary, its model
+//! folder round-trips, stepping slots one at a time equals stepping them together, and the
+//! agent built on it drives the pixel world through the completion predictor.
+
+use mujoban_agent::eval::{EvalConfig, evaluate};
+use mujoban_agent::learned_controller::dataset::Dataset;
+use mujoban_agent::learned_controller::inputs::{FEATURES, IMAGE_BYTES};
+use mujoban_agent::learned_controller::net::SlotState;
+use mujoban_agent::learned_controller::{
+    ControllerDagger, ControllerDaggerConfig, ControllerNet, ControllerNetConfig, LearnedController,
+};
+use mujoban_agent::{Agent, OraclePlanner};
+use mujoban_learn::nn::ResNetConfig;
+use mujoban_learn::run::{RunDir, StopFlag};
+use mujoban_levels::Difficulty;
+use mujoban_sim::TimeLimit;
+use mujoban_sim::instruction::CompletionSource;
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("mujoban-ctrl-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn tiny_net() -> ControllerNetConfig {
+    ControllerNetConfig {
+        encoder: ResNetConfig {
+            image_size: [32, 32],
+            channels: vec![4, 8],
+            blocks: 1,
+            fc: Some(16),
+            ..ResNetConfig::default()
+        },
+        lstm_hidden: 8,
+        head_hidden: vec![8],
+    }
+}
+
+fn tiny_dagger() -> ControllerDaggerConfig {
+    ControllerDaggerConfig {
+        seed: 7,
+        envs: 2,
+        env_steps: 480,
+        teacher_decay_steps: 300,
+        dataset_capacity: 200,
+        min_dataset: 60,
+        window: 6,
+        burn_in: 2,
+        batch_windows: 3,
+        samples_per_insert: 2.0,
+        log_every: 5,
+        segment_steps: 240,
+        progress: false,
+        ..ControllerDaggerConfig::default()
+    }
+}
+
+/// Outputs of `net` on fixed inputs (a fingerprint of its weights).
+fn fingerprint(net: &ControllerNet) -> Vec<f32> {
+    let b = 3;
+    let images: Vec<u8> = (0..b * IMAGE_BYTES).map(|i| (i * 37 % 251) as u8).collect();
+    let features: Vec<f32> = (0..b * FEATURES)
+        .map(|i| ((i * 13 % 17) as f32 - 8.0) / 8.0)
+        .collect();
+    let mut states: Vec<SlotState> = (0..b).map(|_| net.initial_state()).collect();
+    let mut refs: Vec<&mut SlotState> = states.iter_mut().collect();
+    let out = net.step(&images, &features, &mut refs).unwrap();
+    out.iter()
+        .flat_map(|o| [o.mean[0], o.mean[1], o.completion])
+        .collect()
+}
+
+#[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
+fn dagger_resumed_at_a_segment_boundary_equals_the_uninterrupted_run() {
+    let stop = StopFlag::new();
+    let whole_dir = scratch("whole");
+    let mut whole = ControllerDagger::new(
+        tiny_dagger(),
+        tiny_net(),
+        Some(RunDir::create(&whole_dir).unwrap()),
+    )
+    .unwrap();
+    let untrained = fingerprint(&whole.net());
+    let done = whole.run(u64::MAX, &stop).unwrap();
+    assert_eq!(done.env_steps, 480);
+    assert!(done.learner_steps > 0 && done.instructions > 0, "{done:?}");
+    assert_ne!(
+        fingerprint(&whole.net()),
+        untrained,
+        "the learner changed the weights"
+    );
+
+    let part_dir = scratch("part");
+    let part_run = RunDir::create(&part_dir).unwrap();
+    part_run.save_config(&tiny_dagger()).unwrap();
+    let mut first = ControllerDagger::new(tiny_dagger(), tiny_net(), Some(part_run)).unwrap();
+    let half = first.run(240, &stop).unwrap();
+    assert_eq!(half.env_steps, 240);
+    drop(first);
+    let mut second =
+        ControllerDagger::resume(tiny_dagger(), tiny_net(), RunDir::open(&part_dir).unwrap()).unwrap();
+    let resumed = second.run(u64::MAX, &stop).unwrap();
+    assert_eq!(
+        (
+            resumed.env_steps,
+            resumed.learner_steps,
+            resumed.episodes,
+            resumed.instructions
+        ),
+        (
+            done.env_steps,
+            done.learner_steps,
+            done.episodes,
+            done.instructions
+        )
+    );
+    assert_eq!(
+        fingerprint(&second.net()),
+        fingerprint(&whole.net()),
+        "same weights"
+    );
+    let d: &Dataset = second.dataset();
+    assert!(d == whole.dataset(), "same dataset");
+    assert!(whole_dir.join("model").join("weights.bpk").exists());
+}
+
+#[test]
+fn model_folder_round_trips_and_one_slot_at_a_time_equals_all_together() {
+    let net = ControllerNet::init(tiny_net(), 3).unwrap();
+    let dir = scratch("model");
+    net.save(&dir).unwrap();
+    let loaded = ControllerNet::load(&dir).unwrap();
+    assert_eq!(fingerprint(&loaded), fingerprint(&net));
+    assert_ne!(
+        fingerprint(&ControllerNet::init(tiny_net(), 4).unwrap()),
+        fingerprint(&net),
+        "the seed draws the weights"
+    );
+
+    // Two steps of three slots together, and of each slot alone.
+    let b = 3;
+    let images: Vec<u8> = (0..b * IMAGE_BYTES).map(|i| (i * 7 % 256) as u8).collect();
+    let features: Vec<f32> = (0..b * FEATURES).map(|i| (i % 5) as f32 * 0.3 - 0.6).collect();
+    let mut together: Vec<SlotState> = (0..b).map(|_| net.initial_state()).collect();
+    let mut out_together = Vec::new();
+    for _ in 0..2 {
+        let mut refs: Vec<&mut SlotState> = together.iter_mut().collect();
+        out_together.push(net.step(&images, &features, &mut refs).unwrap());
+    }
+    for i in 0..b {
+        let mut alone = net.initial_state();
+        for (step, all) in out_together.iter().enumerate() {
+            let out = net
+                .step(
+                    &images[i * IMAGE_BYTES..(i + 1) * IMAGE_BYTES],
+                    &features[i * FEATURES..(i + 1) * FEATURES],
+                    &mut [&mut alone],
+                )
+                .unwrap();
+            let (a, t) = (out[0], all[i]);
+            let diff = (a.mean[0] - t.mean[0])
+                .abs()
+                .max((a.mean[1] - t.mean[1]).abs())
+                .max((a.completion - t.completion).abs());
+            assert!(diff < 1e-5, "slot {i} step {step}: alone {a:?}, together {t:?}");
+        }
+        assert!(
+            alone.iter().zip(&together[i]).all(|(x, y)| (x - y).abs() < 1e-5),
+            "slot {i}: same state"
+        );
+    }
+    let bad = net.step(&images[..IMAGE_BYTES], &features, &mut [&mut net.initial_state()]);
+    assert!(bad.is_err(), "sizes are checked");
+}
+
+#[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
+fn the_learned_controller_agent_runs_episodes_through_its_completion_predictor() {
+    // An untrained network: what is checked is the plumbing (pixels, the predictor's verdicts
+    // reaching the instruction layer, the counts in the report), not skill.
+    let net = ControllerNet::init(tiny_net(), 5).unwrap();
+    let mut agent = LearnedController::new(net).into_agent(
+        "true/oracle/learned",
+        Box::new(|| Box::new(OraclePlanner::default())),
+    );
+    assert!(agent.needs().egocentric && agent.completion_source() == CompletionSource::External);
+    let config = EvalConfig {
+        difficulties: vec![Difficulty::Easy],
+        episodes: 2,
+        batch: 2,
+        time_limit: TimeLimit::from_steps(150).unwrap(),
+        ..EvalConfig::default()
+    };
+    let report = evaluate(&mut agent, &config, &|| {}).unwrap();
+    let [issued, completed, timed_out, premature, missed] = report.difficulties[0].instructions;
+    assert_eq!(report.episodes.len(), 2);
+    assert!(issued >= 2, "every episode gets instructions: {issued}");
+    // Each instruction ended by the predictor, by the 120-step limit, or is still running.
+    assert!(
+        completed + timed_out <= issued && issued <= completed + timed_out + 2,
+        "{issued} {completed} {timed_out}"
+    );
+    assert!(premature <= completed && missed <= timed_out);
+}
