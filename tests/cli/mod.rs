@@ -184,8 +184,18 @@ fn bad_input_is_an_error_message_not_a_panic() {
     assert!(e.contains("MUJOBAN_BOXOBAN_DIR"), "{e}");
     let e = mujoban_fails(&["eval", "--episodes", "1", "--planner", "magic"], &dir);
     assert!(e.contains("oracle, learned"), "{e}");
-    let e = mujoban_fails(&["eval", "--episodes", "1", "--controller", "learned"], &dir);
-    assert!(e.contains("controller is not built yet"), "{e}");
+    let e = mujoban_fails(&["eval", "--episodes", "1", "--perception", "learned"], &dir);
+    assert!(e.contains("perception is not built yet"), "{e}");
+    // No controller weights where the models folder points: the error names the command.
+    let out = Command::new(env!("CARGO_BIN_EXE_mujoban"))
+        .args(["eval", "--episodes", "1", "--controller", "learned"])
+        .current_dir(&dir)
+        .env("MUJOBAN_MODELS", dir.join("no-models"))
+        .output()
+        .expect("runs");
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && !e.contains("panicked"), "{e}");
+    assert!(e.contains("mujoban train controller --preset cpu"), "{e}");
 }
 
 #[test]
