@@ -68,6 +68,9 @@ pub struct ControllerDaggerConfig {
     /// Env steps over which beta, the share of instructions the teacher executes, falls
     /// linearly from 1 to 0 (default 100,000).
     pub teacher_decay_steps: u64,
+    /// Lowest beta: after the decay the teacher still executes this share of instructions
+    /// (default 0, plain DAgger).
+    pub teacher_floor: f64,
     /// Share of instructions taken from the oracle solver; the rest are uniform over the five
     /// (default 0.6).
     pub solver_share: f64,
@@ -109,6 +112,7 @@ impl Default for ControllerDaggerConfig {
             envs: 16,
             env_steps: 300_000,
             teacher_decay_steps: 100_000,
+            teacher_floor: 0.0,
             solver_share: 0.6,
             explore_std: 0.1,
             hold_max: 6,
@@ -148,6 +152,9 @@ impl ControllerDaggerConfig {
         if self.burn_in >= self.window {
             return bad("burn_in", "must be smaller than window");
         }
+        if !(0.0..=1.0).contains(&self.teacher_floor) {
+            return bad("teacher_floor", "must be in [0, 1]");
+        }
         if !(0.0..=1.0).contains(&self.solver_share) {
             return bad("solver_share", "must be in [0, 1]");
         }
@@ -162,10 +169,12 @@ impl ControllerDaggerConfig {
 
     /// Beta after `env_steps`.
     pub fn teacher_share(&self, env_steps: u64) -> f64 {
-        if self.teacher_decay_steps == 0 {
-            return 0.0;
-        }
-        (1.0 - env_steps as f64 / self.teacher_decay_steps as f64).max(0.0)
+        let decayed = if self.teacher_decay_steps == 0 {
+            0.0
+        } else {
+            1.0 - env_steps as f64 / self.teacher_decay_steps as f64
+        };
+        decayed.max(self.teacher_floor)
     }
 }
 
@@ -769,5 +778,31 @@ impl ControllerDagger {
         c.commit(self.config.keep_checkpoints)?;
         self.net().save(&run.root().join("model"))?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn beta_falls_linearly_to_its_floor() {
+        let c = ControllerDaggerConfig {
+            teacher_decay_steps: 100,
+            teacher_floor: 0.25,
+            ..ControllerDaggerConfig::default()
+        };
+        let betas: Vec<f64> = [0, 50, 90, 1_000].map(|s| c.teacher_share(s)).to_vec();
+        assert_eq!(betas, vec![1.0, 0.5, 0.25, 0.25]);
+        let plain = ControllerDaggerConfig {
+            teacher_decay_steps: 100,
+            ..ControllerDaggerConfig::default()
+        };
+        assert_eq!(plain.teacher_share(200), 0.0);
+        let bad = ControllerDaggerConfig {
+            teacher_floor: 1.5,
+            ..ControllerDaggerConfig::default()
+        };
+        assert!(bad.validate().is_err());
     }
 }
