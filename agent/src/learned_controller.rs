@@ -2,6 +2,7 @@
 //! ([`net`]), its inputs ([`inputs`]), the `cpu` recipe's DAgger run from the scripted
 //! controller ([`dagger`], with its [`dataset`]) and the deployable [`LearnedController`].
 
+pub mod config;
 pub mod controller;
 pub mod dagger;
 pub mod dataset;
@@ -9,7 +10,8 @@ pub mod inputs;
 pub mod net;
 pub mod task;
 
+pub use config::ControllerDaggerConfig;
 pub use controller::LearnedController;
-pub use dagger::{ControllerCounters, ControllerDagger, ControllerDaggerConfig};
+pub use dagger::{ControllerCounters, ControllerDagger};
 pub use net::{ControllerNet, ControllerNetConfig};
 pub use task::{ControllerReport, ControllerRunConfig, train_controller};

@@ -2,7 +2,8 @@
 //! the run folder before step 0) and the whole training run: DAgger, then the model folder
 //! and the curves.
 
-use super::dagger::{ControllerCounters, ControllerDagger, ControllerDaggerConfig};
+use super::config::ControllerDaggerConfig;
+use super::dagger::{ControllerCounters, ControllerDagger};
 use super::net::ControllerNetConfig;
 use crate::error::{Error, Result};
 use mujoban_learn::run::{RunDir, StopFlag, plot};
