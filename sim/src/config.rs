@@ -143,7 +143,7 @@ impl Default for EnvConfig {
             level: LevelSource::default(),
             control_dt: CONTROL_DT,
             time_limit: TimeLimit::TRAIN,
-            pad_tolerance: 0.1,
+            pad_tolerance: crate::pads::PAD_TOLERANCE,
             physics: PhysicsConfig::default(),
             spawn_yaw: None,
         }

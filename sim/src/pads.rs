@@ -2,6 +2,9 @@
 
 use glam::{Vec2, Vec3};
 
+/// Default half-width of a pad's activation square, metres (WORLD.md section 4).
+pub const PAD_TOLERANCE: f32 = 0.1;
+
 /// Reward bonus when every pad is active at the end of a step (WORLD.md section 7).
 pub const SOLVE_BONUS: f32 = 10.0;
 

@@ -31,7 +31,7 @@ pub struct Goal {
     pub instruction: Instruction,
     /// The walker's cell when the instruction was issued.
     pub from_cell: (usize, usize),
-    /// The cell the walker must end on (the start cell if infeasible or stay).
+    /// The cell the walker must end on (the start cell if infeasible, stay or seating).
     pub cell: (usize, usize),
     /// Centre of `cell`, world xy.
     pub target: Vec2,
@@ -72,23 +72,30 @@ impl Goal {
         };
         let mut push = None;
         if at(next.0, next.1, Channel::Box) {
+            let from = centre(next);
+            let box_index = nearest_box(obs, from);
             let Some(beyond) =
                 step(next).filter(|&(r, c)| !at(r, c, Channel::Wall) && !at(r, c, Channel::Box))
             else {
-                return stay;
+                // The box cannot move a cell. If it stopped short of its cell centre on the
+                // walker's side (a push that stalled before the box was seated), the move
+                // seats it: box to its own cell centre, walker back to its cell.
+                let (dr, dc) = dir.delta();
+                let b = obs.box_poses[box_index];
+                let short = (Vec2::new(b[0], b[1]) - from).dot(Vec2::new(dc as f32, -dr as f32));
+                if short >= -D_TOL {
+                    return stay;
+                }
+                return Goal {
+                    push: Some(Push {
+                        box_index,
+                        to_cell: next,
+                        to: from,
+                    }),
+                    feasible: true,
+                    ..stay
+                };
             };
-            let from = centre(next);
-            let box_index = obs
-                .box_poses
-                .iter()
-                .enumerate()
-                .min_by(|a, b| {
-                    let da = Vec2::new(a.1[0], a.1[1]).distance_squared(from);
-                    let db = Vec2::new(b.1[0], b.1[1]).distance_squared(from);
-                    da.total_cmp(&db)
-                })
-                .map(|(i, _)| i)
-                .expect("a box is on the abstract state");
             push = Some(Push {
                 box_index,
                 to_cell: beyond,
@@ -131,6 +138,20 @@ impl Goal {
             _ => Vec2::ZERO,
         }
     }
+}
+
+/// Index of the box whose centre is nearest `p`.
+fn nearest_box(obs: &ObsView, p: Vec2) -> usize {
+    obs.box_poses
+        .iter()
+        .enumerate()
+        .min_by(|a, b| {
+            let da = Vec2::new(a.1[0], a.1[1]).distance_squared(p);
+            let db = Vec2::new(b.1[0], b.1[1]).distance_squared(p);
+            da.total_cmp(&db)
+        })
+        .map(|(i, _)| i)
+        .expect("a box is on the abstract state")
 }
 
 /// The controller's reward (AGENT.md section 2).
@@ -259,6 +280,34 @@ mod tests {
         assert!(!Goal::new(Instruction::East, &o.view()).feasible);
         let o = obs((5, 5), &[(6, 5), (7, 5)], &[]);
         assert!(!Goal::new(Instruction::South, &o.view()).feasible);
+    }
+
+    #[test]
+    fn a_box_short_of_its_centre_against_a_wall_is_seated_not_moved() {
+        let mut o = obs((5, 5), &[(5, 6)], &[(5, 7)]);
+        // 0.15 m short of the centre, towards the walker: the move seats the box.
+        o.box_poses[0][0] -= 0.15;
+        let g = Goal::new(Instruction::East, &o.view());
+        let push = g.push.expect("a seating push");
+        assert!(g.feasible);
+        assert_eq!((g.cell, push.to_cell), ((5, 5), (5, 6)));
+        assert!(!g.is_complete(&o.view()), "the box is 0.15 m off");
+        o.box_poses[0][0] += 0.1;
+        assert!(
+            g.is_complete(&o.view()),
+            "box 0.05 m from its centre, walker home"
+        );
+        assert_eq!(g.heading(), Vec2::X);
+        // Off sideways or past the centre, the move stays infeasible.
+        let mut o = obs((5, 5), &[(5, 6)], &[(5, 7)]);
+        o.box_poses[0][1] += 0.15;
+        assert!(!Goal::new(Instruction::East, &o.view()).feasible);
+        o.box_poses[0][1] -= 0.15;
+        o.box_poses[0][0] += 0.05;
+        assert!(!Goal::new(Instruction::East, &o.view()).feasible);
+        // Within the tolerance it is already seated.
+        o.box_poses[0][0] -= 0.14;
+        assert!(!Goal::new(Instruction::East, &o.view()).feasible);
     }
 
     #[test]

@@ -9,6 +9,11 @@
 //! that cell holds a box which can move, the box must also reach the centre of the cell beyond;
 //! if the move is impossible under the Sokoban rules (a wall, or a box against a wall or
 //! another box) the instruction is infeasible and is completed by staying on the current cell.
+//! One exception keeps the abstraction whole: a box that cannot move a cell but stopped short
+//! of its cell centre (by more than [`D_TOL`], on the walker's side) is *seated* by the move,
+//! pushed to its own cell centre while the walker returns to its cell. A box rounds into a
+//! cell before it is seated there, so without this a stalled push into a wall-backed target
+//! cell shows a solved abstract state with an unlit pad, and nothing could light it.
 
 mod goal;
 mod layer;
