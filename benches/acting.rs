@@ -5,7 +5,9 @@
 //! loop with a controller-shaped burn network in the stand-in's place (the `cpu` ResNet, an
 //! LSTM of 256, a Gaussian head; one batched forward of the 16 images per step, state
 //! carried), so the network's share is the difference; `classical_physics`: the classical
-//! agent (solver + scripted controller) on physics only.
+//! agent (solver + scripted controller) on physics only; `oracle_learned_controller_16` and
+//! `all_learned_16` the modular agents with learned modules (the latter: learned perception,
+//! the shipped learned planner, the learned controller).
 
 use std::time::Duration;
 
@@ -13,7 +15,9 @@ use burn::prelude::*;
 use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
 use mujoban_agent::learned_controller::{ControllerNet, ControllerNetConfig, LearnedController};
-use mujoban_agent::{Agent, OraclePlanner, classical_agent};
+use mujoban_agent::models::module_dir;
+use mujoban_agent::perception::{Perception, PerceptionNet, PerceptionNetConfig};
+use mujoban_agent::{Agent, LearnedPlanner, OraclePlanner, classical_agent};
 use mujoban_learn::nn::input::images;
 use mujoban_learn::nn::{CoreState, GaussianHeadConfig, ResNetConfig, ResNetLstmConfig};
 use mujoban_render::{PixelConfig, PixelVecEnv};
@@ -152,11 +156,41 @@ fn oracle_learned_controller(c: &mut Criterion) {
     g.finish();
 }
 
+/// The all-learned agent (`learned/learned/learned`): perception (the `cpu` preset's shape,
+/// untrained weights: the cost does not depend on them) in front of the shipped learned
+/// planner and the learned controller, on 64x64 egocentric pixels.
+fn all_learned(c: &mut Criterion) {
+    let planner = LearnedPlanner::load(&module_dir("planner")).expect("the shipped planner");
+    let controller = ControllerNet::init(ControllerNetConfig::default(), 1).expect("network");
+    let perception = PerceptionNet::init(PerceptionNetConfig::default(), 1).expect("network");
+    let mut agent = LearnedController::new(controller)
+        .into_agent(
+            "learned/learned/learned",
+            Box::new(move || Box::new(planner.clone())),
+        )
+        .with_perception(Perception::new(perception));
+    let mut env = pixel_env(InstructionConfig {
+        completion: CompletionSource::External,
+        ..InstructionConfig::default()
+    });
+    let mut actions = vec![0.0f32; SLOTS * env.env().action_dim()];
+    let mut g = acting_group(c);
+    g.bench_function("all_learned_16", |b| {
+        b.iter(|| {
+            let (batch, instructions) = env.parts();
+            agent.act(batch, instructions, &mut actions).expect("act");
+            env.step(&actions).expect("step").0.rewards[0]
+        })
+    });
+    g.finish();
+}
+
 criterion_group!(
     benches,
     stand_in_pixels,
     network_pixels,
     classical_physics,
-    oracle_learned_controller
+    oracle_learned_controller,
+    all_learned
 );
 criterion_main!(benches);

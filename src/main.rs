@@ -22,6 +22,10 @@ enum Command {
     Render(cli::render::Args),
     /// Evaluate an agent with the paper's protocol (success rates, rewards, failure kinds).
     Eval(cli::eval::Args),
+    /// Learned perception's accuracy on evaluation seeds, per difficulty.
+    Perception(cli::perception::Args),
+    /// The paper's results table: every configuration built here, beside the paper's figures.
+    Table(cli::table::Args),
     /// Record one episode of an agent as a GIF (first-person and top-down views).
     Episode(cli::episode::Args),
     /// Replay reference traces of the original and report the fidelity of each.
@@ -39,6 +43,8 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Rollout(args)) => cli::rollout::run(args),
         Some(Command::Render(args)) => cli::render::run(args),
         Some(Command::Eval(args)) => cli::eval::run(args),
+        Some(Command::Table(args)) => cli::table::run(args),
+        Some(Command::Perception(args)) => cli::perception::run(args),
         Some(Command::Episode(args)) => cli::episode::run(args),
         Some(Command::Fidelity(args)) => cli::fidelity::run(args),
         Some(Command::Train(args)) => cli::train::run(args),

@@ -42,6 +42,13 @@ pub trait Agent: Send {
     /// their action is ignored.
     fn act(&mut self, batch: &Batch, instructions: &mut Instructions, actions: &mut [f32]) -> Result<()>;
 
+    /// The abstract state the agent's learned perception currently estimates for `slot`
+    /// (`levels`' 10x10 encoding; empty before its first frame), for displays; `None` for
+    /// agents that read the true state.
+    fn belief(&self, _slot: usize) -> Option<&[u8]> {
+        None
+    }
+
     /// Whether slot `slot`'s planner met an abstract state it could not solve during the
     /// current episode (for failure reports).
     fn unsolvable(&self, _slot: usize) -> bool {

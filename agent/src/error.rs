@@ -28,14 +28,6 @@ pub enum Error {
     /// An episode observer failed (e.g. writing a video).
     #[error("episode observer: {0}")]
     Observer(Box<dyn std::error::Error + Send + Sync>),
-    /// A learned module that this version cannot build at all (no network or training yet).
-    #[error(
-        "the learned {module} is not built yet; the learned planner and controller exist (`--planner learned`, `--controller learned`)"
-    )]
-    NotBuilt {
-        /// Which module.
-        module: &'static str,
-    },
     /// A model folder could not be read (missing files, wrong shapes).
     #[error("model: {0}")]
     Model(String),

@@ -235,6 +235,8 @@ pub struct Observed<'a> {
     pub steps: &'a [u32],
     /// Sum of rewards so far in each slot's episode.
     pub returns: &'a [f32],
+    /// The agent (e.g. for its perception's current estimate, [`Agent::belief`]).
+    pub agent: &'a dyn Agent,
 }
 
 /// An observer's own failure (e.g. writing a video), passed through as [`Error::Observer`].
@@ -278,20 +280,22 @@ where
     let mut records: Vec<Option<EpisodeRecord>> = vec![None; seeds.len()];
     let mut actions = vec![0.0f32; slots * action_dim];
     let mut reseed: Vec<(usize, u64)> = Vec::new();
-    let mut observe = |ienv: &InstructionEnv<E>, steps: &[u32], returns: &[f32]| -> Result<()> {
-        if let Some(f) = observer.as_mut() {
-            f(&Observed {
-                batch: ienv.batch(),
-                instructions: ienv.instructions(),
-                envs: ienv.envs(),
-                steps,
-                returns,
-            })
-            .map_err(Error::Observer)?;
-        }
-        Ok(())
-    };
-    observe(&ienv, &steps, &reward)?;
+    let mut observe =
+        |ienv: &InstructionEnv<E>, steps: &[u32], returns: &[f32], agent: &dyn Agent| -> Result<()> {
+            if let Some(f) = observer.as_mut() {
+                f(&Observed {
+                    batch: ienv.batch(),
+                    instructions: ienv.instructions(),
+                    envs: ienv.envs(),
+                    steps,
+                    returns,
+                    agent,
+                })
+                .map_err(Error::Observer)?;
+            }
+            Ok(())
+        };
+    observe(&ienv, &steps, &reward, &*agent)?;
     while job.iter().any(Option::is_some) {
         let (batch, instructions) = ienv.parts();
         agent.act(batch, instructions, &mut actions)?;
@@ -304,7 +308,7 @@ where
             reward[i] += batch.rewards[i];
             steps[i] += 1;
         }
-        observe(&ienv, &steps, &reward)?;
+        observe(&ienv, &steps, &reward, &*agent)?;
         let batch = ienv.batch();
         for i in 0..slots {
             let Some(j) = job[i] else { continue };

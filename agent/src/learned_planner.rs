@@ -22,7 +22,7 @@ impl LearnedPlanner {
     /// The planner whose model folder is `dir` (`net.toml` + `weights.bpk`, as
     /// `mujoban train planner` writes under `model/`).
     pub fn load(dir: &Path) -> Result<LearnedPlanner> {
-        if !dir.join(mujoban_learn::planner::net::WEIGHTS_FILE).exists() {
+        if !mujoban_learn::run::has_weights(dir) {
             return Err(Error::NotTrained {
                 module: "planner",
                 command: "mujoban train planner --preset cpu",

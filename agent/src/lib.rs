@@ -12,7 +12,9 @@
 //! the paper's table composes them (perception / planner / controller).
 //!
 //! The learned modules are built from `mujoban-learn` (burn networks, MPO, replay) and plug
-//! into the same traits.
+//! into the same traits; learned [`Perception`](perception::Perception) sits in front of a
+//! modular agent's planner and replaces the true abstract state for every module.
+//! [`table`] evaluates every configuration of the paper's table.
 
 pub mod agent;
 pub mod classical;
@@ -24,10 +26,13 @@ pub mod learned_planner;
 pub mod models;
 pub mod modular;
 pub mod oracle;
+pub mod perception;
 pub mod planner;
 pub mod random;
 pub mod registry;
+pub mod run_config;
 pub mod scripted;
+pub mod table;
 
 pub use agent::{Agent, Needs};
 pub use classical::classical_agent;

@@ -7,9 +7,10 @@
 use crate::agent::{Agent, Needs};
 use crate::controller::Controller;
 use crate::error::Result;
+use crate::perception::Perception;
 use crate::planner::Planner;
-use mujoban_sim::Batch;
 use mujoban_sim::instruction::{CompletionSource, Instruction, Instructions};
+use mujoban_sim::{Batch, ObsView};
 use rayon::prelude::*;
 
 /// Makes a fresh module for a new slot.
@@ -30,6 +31,7 @@ pub struct ModularAgent {
     slots: Vec<SlotModules>,
     needs: Needs,
     completion: CompletionSource,
+    perception: Option<Perception>,
 }
 
 impl ModularAgent {
@@ -46,6 +48,7 @@ impl ModularAgent {
             slots: Vec::new(),
             needs: Needs::default(),
             completion: CompletionSource::Privileged,
+            perception: None,
         }
     }
 
@@ -59,6 +62,15 @@ impl ModularAgent {
     /// ([`CompletionSource::External`]) instead of the privileged test.
     pub fn with_completion(mut self, completion: CompletionSource) -> ModularAgent {
         self.completion = completion;
+        self
+    }
+
+    /// Puts learned perception in front of the planner: every module (planner, instruction
+    /// goals, controller) then reads its estimate instead of the true abstract state. It reads
+    /// egocentric pixels.
+    pub fn with_perception(mut self, perception: Perception) -> ModularAgent {
+        self.perception = Some(perception);
+        self.needs.egocentric = true;
         self
     }
 
@@ -91,6 +103,11 @@ impl Agent for ModularAgent {
     fn act(&mut self, batch: &Batch, instructions: &mut Instructions, actions: &mut [f32]) -> Result<()> {
         let n = batch.len();
         self.ensure_slots(n);
+        if let Some(p) = &mut self.perception {
+            p.observe(batch)?;
+        }
+        let perception = self.perception.as_ref();
+        let view = |i: usize| perceived(batch, perception, i);
         let a = actions.len() / n.max(1);
         // The completion predictors speak first: an instruction they end is replanned now.
         if self.completion == CompletionSource::External {
@@ -101,14 +118,14 @@ impl Agent for ModularAgent {
                 .enumerate()
                 .map(|(i, s)| match running.goal(i) {
                     Some(goal) if !batch.is_first(i) && !batch.is_last(i) => {
-                        s.controller.predict_completion(goal, &batch.slot(i)) == Some(true)
+                        s.controller.predict_completion(goal, &view(i)) == Some(true)
                     }
                     _ => false,
                 })
                 .collect();
             for (i, done) in verdicts.into_iter().enumerate() {
                 if done {
-                    instructions.report_completion(i, true, &batch.slot(i));
+                    instructions.report_completion(i, true, &view(i));
                 }
             }
         }
@@ -121,13 +138,13 @@ impl Agent for ModularAgent {
             }
             s.plan = None;
             if pending.is_pending(i) && !batch.is_last(i) {
-                s.plan = Some(s.planner.plan(&batch.slot(i)));
+                s.plan = Some(s.planner.plan(&view(i)));
                 s.unsolvable |= s.planner.stuck();
             }
         });
         for (i, s) in self.slots.iter().enumerate() {
             if let Some(instruction) = s.plan {
-                instructions.issue(i, instruction, &batch.slot(i));
+                instructions.issue(i, instruction, &view(i));
             }
         }
         let issued: &Instructions = instructions;
@@ -137,7 +154,7 @@ impl Agent for ModularAgent {
             .enumerate()
             .for_each(|(i, (s, action))| match issued.goal(i) {
                 Some(goal) if !batch.is_last(i) => {
-                    let obs = batch.slot(i);
+                    let obs = view(i);
                     if s.plan.is_some() {
                         s.controller.begin(goal, &obs);
                     }
@@ -148,7 +165,26 @@ impl Agent for ModularAgent {
         Ok(())
     }
 
+    fn belief(&self, slot: usize) -> Option<&[u8]> {
+        self.perception.as_ref().map(|p| p.estimate(slot).unwrap_or(&[]))
+    }
+
     fn unsolvable(&self, slot: usize) -> bool {
         self.slots.get(slot).is_some_and(|s| s.unsolvable)
+    }
+}
+
+/// Slot `i`'s observation as the agent's modules see it: with perception's estimate in place
+/// of the true abstract state when the agent has learned perception.
+fn perceived<'a>(batch: &'a Batch, perception: Option<&'a Perception>, i: usize) -> ObsView<'a> {
+    let obs = batch.slot(i);
+    match perception {
+        Some(p) => ObsView {
+            abstract_state: p
+                .estimate(i)
+                .expect("perception observes the batch before any module reads it"),
+            ..obs
+        },
+        None => obs,
     }
 }

@@ -11,6 +11,7 @@ use crate::models::module_dir;
 use crate::modular::Factory;
 use crate::modular::ModularAgent;
 use crate::oracle::OraclePlanner;
+use crate::perception::Perception;
 use crate::planner::Planner;
 use crate::scripted::ScriptedController;
 use serde::{Deserialize, Serialize};
@@ -141,15 +142,15 @@ impl FromStr for ControllerKind {
 }
 
 /// Builds the agent `spec` names. A learned module that has no trained weights yet is
-/// [`Error::NotTrained`], naming the command that trains it; one that does not exist yet
-/// (learned perception) is [`Error::NotBuilt`].
+/// [`Error::NotTrained`], naming the command that trains it.
 pub fn build_agent(spec: AgentSpec) -> Result<Box<dyn Agent>> {
-    if spec.perception == PerceptionKind::Learned {
-        return Err(Error::NotBuilt { module: "perception" });
-    }
     if spec == AgentSpec::CLASSICAL {
         return Ok(Box::new(classical_agent()));
     }
+    let perception = match spec.perception {
+        PerceptionKind::True => None,
+        PerceptionKind::Learned => Some(Perception::load(&module_dir("perception"))?),
+    };
     let make_planner: Factory<dyn Planner> = match spec.planner {
         PlannerKind::Oracle => Box::new(|| Box::new(OraclePlanner::default())),
         PlannerKind::Learned => {
@@ -158,17 +159,20 @@ pub fn build_agent(spec: AgentSpec) -> Result<Box<dyn Agent>> {
         }
     };
     let name = spec.to_string();
-    match spec.controller {
-        ControllerKind::Scripted => Ok(Box::new(ModularAgent::new(
+    let agent = match spec.controller {
+        ControllerKind::Scripted => ModularAgent::new(
             &name,
             make_planner,
             Box::new(|| Box::new(ScriptedController::default())),
-        ))),
+        ),
         ControllerKind::Learned => {
-            let controller = LearnedController::load(&module_dir("controller"))?;
-            Ok(Box::new(controller.into_agent(&name, make_planner)))
+            LearnedController::load(&module_dir("controller"))?.into_agent(&name, make_planner)
         }
-    }
+    };
+    Ok(Box::new(match perception {
+        Some(p) => agent.with_perception(p),
+        None => agent,
+    }))
 }
 
 #[cfg(test)]
@@ -185,13 +189,7 @@ mod tests {
     }
 
     #[test]
-    fn missing_and_unbuilt_modules_say_so() {
-        let spec = AgentSpec {
-            perception: PerceptionKind::Learned,
-            ..AgentSpec::CLASSICAL
-        };
-        let e = build_agent(spec).err().expect("no perception yet").to_string();
-        assert!(e.contains("perception is not built yet"), "{e}");
+    fn missing_modules_name_the_command_that_trains_them() {
         let empty = std::env::temp_dir().join(format!("mujoban-no-model-{}", std::process::id()));
         let e = LearnedPlanner::load(&empty)
             .err()
@@ -203,6 +201,11 @@ mod tests {
             .expect("no weights there")
             .to_string();
         assert!(e.contains("mujoban train controller --preset cpu"), "{e}");
+        let e = Perception::load(&empty)
+            .err()
+            .expect("no weights there")
+            .to_string();
+        assert!(e.contains("mujoban train perception --preset cpu"), "{e}");
         assert_eq!(
             build_agent(AgentSpec::CLASSICAL).unwrap().name(),
             "true/oracle/scripted"

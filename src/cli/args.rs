@@ -64,3 +64,34 @@ pub fn boxoban_dir(flag: Option<Option<PathBuf>>) -> Result<Option<PathBuf>> {
         },
     }
 }
+
+/// The evaluation protocol's settings shared by `mujoban eval` and `mujoban table`.
+#[derive(clap::Args)]
+pub struct ProtocolArgs {
+    /// Episodes per difficulty (the paper's protocol: 512).
+    #[arg(long, default_value_t = 512)]
+    pub episodes: usize,
+    /// Episode time limit, seconds of simulated time (240 s = 4800 steps).
+    #[arg(long, default_value = "240")]
+    pub time_limit: f64,
+    /// Offset of the evaluation seeds.
+    #[arg(long, default_value_t = 0)]
+    pub seed_offset: u64,
+    /// Slots of the batched environment.
+    #[arg(long, default_value_t = 16)]
+    pub batch: usize,
+}
+
+impl ProtocolArgs {
+    /// The evaluation settings these arguments give (the rest default).
+    pub fn config(&self) -> Result<mujoban_agent::EvalConfig> {
+        let mut config = mujoban_agent::EvalConfig {
+            episodes: self.episodes,
+            seed_offset: self.seed_offset,
+            batch: self.batch,
+            ..mujoban_agent::EvalConfig::default()
+        };
+        config.time_limit = parse_time_limit(self.time_limit, &config.env)?;
+        Ok(config)
+    }
+}

@@ -1,8 +1,9 @@
 //! `mujoban episode`: one episode of an agent, recorded as a GIF of the first-person and
-//! top-down views with the instruction being executed.
+//! top-down views (and learned perception's current map, for agents with it) with the
+//! instruction being executed.
 
 use super::args::{AgentArgs, parse_time_limit};
-use crate::cli::video::GifWriter;
+use crate::cli::video::{GifWriter, abstract_map};
 use anyhow::{Context, Result};
 use mujoban_agent::Agent;
 use mujoban_agent::eval::{EpisodeRecord, Observed, ObserverError, pixel_config, run_episodes};
@@ -103,7 +104,8 @@ pub fn record(
     )?;
     let mut renderer =
         Renderer::new(RendererConfig::with_size(size, size)).context("starting the renderer")?;
-    let mut gif = GifWriter::create(out, size as usize, (every * 5) as u16)?;
+    let panels = if agent.belief(0).is_some() { 3 } else { 2 };
+    let mut gif = GifWriter::create(out, size as usize, panels, (every * 5) as u16)?;
     let mut scene: Option<Scene> = None;
     let mut level = String::new();
     let mut frames = 0u32;
@@ -141,7 +143,12 @@ pub fn record(
             steps as f32 * mujoban_sim::CONTROL_DT,
             o.returns[0]
         );
-        gif.push(&ego.pixels, &top.pixels, &caption)?;
+        if panels == 3 {
+            let map = abstract_map(o.agent.belief(0).unwrap_or(&[]), size as usize);
+            gif.push(&[&ego.pixels, &top.pixels, &map], &caption)?;
+        } else {
+            gif.push(&[&ego.pixels, &top.pixels], &caption)?;
+        }
         frames += 1;
         Ok(())
     };

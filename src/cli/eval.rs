@@ -1,7 +1,7 @@
 //! `mujoban eval`: the paper's evaluation protocol for an agent, with a progress bar, a JSON
 //! result and a Markdown table.
 
-use super::args::{AgentArgs, boxoban_dir, parse_time_limit};
+use super::args::{AgentArgs, ProtocolArgs, boxoban_dir};
 use super::write_atomic;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -17,18 +17,8 @@ pub struct Args {
     /// Comma-separated difficulties (1-5, or easy / medium / hard).
     #[arg(long, value_delimiter = ',', default_value = "1,4,5")]
     difficulty: Vec<Difficulty>,
-    /// Episodes per difficulty.
-    #[arg(long, default_value_t = 512)]
-    episodes: usize,
-    /// Episode time limit, seconds of simulated time (240 s = 4800 steps).
-    #[arg(long, default_value = "240")]
-    time_limit: f64,
-    /// Offset of the evaluation seeds.
-    #[arg(long, default_value_t = 0)]
-    seed_offset: u64,
-    /// Slots of the batched environment.
-    #[arg(long, default_value_t = 16)]
-    batch: usize,
+    #[command(flatten)]
+    protocol: ProtocolArgs,
     /// Evaluate on levels sampled from a Boxoban directory or a level file instead of the
     /// generated difficulties (then `--difficulty` is ignored).
     #[arg(long, conflicts_with = "boxoban")]
@@ -44,15 +34,11 @@ pub struct Args {
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
     let mut agent = args.agent.build()?;
-    let mut config = EvalConfig {
+    let config = EvalConfig {
         difficulties: args.difficulty.clone(),
-        episodes: args.episodes,
-        seed_offset: args.seed_offset,
         level_set: args.levels.clone().or(boxoban_dir(args.boxoban.clone())?),
-        batch: args.batch,
-        ..EvalConfig::default()
+        ..args.protocol.config()?
     };
-    config.time_limit = parse_time_limit(args.time_limit, &config.env)?;
     let groups = if config.level_set.is_some() {
         1
     } else {

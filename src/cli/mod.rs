@@ -6,9 +6,11 @@ pub mod episode;
 pub mod eval;
 pub mod fidelity;
 pub mod levels;
+pub mod perception;
 pub mod plot;
 pub mod render;
 pub mod rollout;
+pub mod table;
 pub mod train;
 pub mod video;
 

@@ -4,19 +4,24 @@
 
 use anyhow::{Context, Result, bail};
 use mujoban_agent::learned_controller::{ControllerRunConfig, train_controller};
+use mujoban_agent::perception::{PerceptionRunConfig, train_perception};
 use mujoban_learn::run::{RunDir, StopFlag};
 use mujoban_learn::task::{TaskConfig, train_task};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 4] = [
+pub const PRESETS: [(&str, &str); 5] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
     (
         "controller-cpu",
         include_str!("../../presets/controller-cpu.toml"),
+    ),
+    (
+        "perception-cpu",
+        include_str!("../../presets/perception-cpu.toml"),
     ),
 ];
 
@@ -26,9 +31,9 @@ const MODULES: [&str; 3] = ["controller", "planner", "perception"];
 /// Arguments of `mujoban train`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// A learned module (`planner`, `controller`; `perception` is not trainable yet) with
-    /// `--preset`, or a task preset by its full name (`point-mass`, `sokoban-easy`,
-    /// `planner-cpu`, `controller-cpu`).
+    /// A learned module (`planner`, `controller`, `perception`) with `--preset`, or a task
+    /// preset by its full name (`point-mass`, `sokoban-easy`, `planner-cpu`, `controller-cpu`,
+    /// `perception-cpu`).
     #[arg(required_unless_present_any = ["config", "resume"])]
     target: Option<String>,
     /// The module's preset (default `cpu`): `train planner --preset cpu` reads
@@ -62,18 +67,22 @@ pub fn preset_name(target: &str, preset: Option<&str>) -> Result<String> {
     }
 }
 
-/// A run configuration: a learning-core task or a controller run.
+/// A run configuration: a learning-core task, a controller run or a perception run.
 pub enum RunConfig {
     /// A task of `mujoban-learn` (point mass, abstract Sokoban, planner).
     Task(TaskConfig),
     /// The learned controller's run.
     Controller(ControllerRunConfig),
+    /// Learned perception's run.
+    Perception(PerceptionRunConfig),
 }
 
 impl RunConfig {
     fn parse(text: &str, source: impl Into<PathBuf>) -> Result<RunConfig> {
         Ok(if ControllerRunConfig::is_controller(text) {
             RunConfig::Controller(ControllerRunConfig::from_toml(text, source)?)
+        } else if PerceptionRunConfig::is_perception(text) {
+            RunConfig::Perception(PerceptionRunConfig::from_toml(text, source)?)
         } else {
             RunConfig::Task(TaskConfig::from_toml(text, source)?)
         })
@@ -88,11 +97,6 @@ pub fn load_config(preset: Option<&str>, file: Option<&PathBuf>) -> Result<RunCo
     }
     let name = preset.unwrap_or("point-mass");
     let Some((_, text)) = PRESETS.iter().find(|(n, _)| *n == name) else {
-        if let Some(module) = MODULES.iter().find(|m| name.starts_with(&format!("{m}-"))) {
-            bail!(
-                "no preset {name:?}: the learned {module} cannot be trained yet (trainable: planner, controller)"
-            );
-        }
         let names: Vec<&str> = PRESETS.iter().map(|(n, _)| *n).collect();
         bail!("unknown preset {name:?}; available: {}", names.join(", "));
     };
@@ -123,6 +127,11 @@ pub fn run(args: Args) -> Result<()> {
                         c.task.dagger.env_steps = n;
                         run.save_config(c)?;
                     }
+                    RunConfig::Perception(c) => {
+                        println!("budget: {} -> {n} env steps", c.task.train.env_steps);
+                        c.task.train.env_steps = n;
+                        run.save_config(c)?;
+                    }
                 }
             }
             (config, run, true)
@@ -142,18 +151,21 @@ pub fn run(args: Args) -> Result<()> {
         RunConfig::Controller(c) => {
             let report = train_controller(&c, run.clone(), resume, &stop)?;
             let k = report.counters;
-            if stop.is_raised() {
-                println!(
-                    "stopped and checkpointed; continue with `mujoban train --resume {}`",
-                    run.root().display()
-                );
-            }
-            println!(
+            let counts = format!(
                 "{} env steps, {} learner steps, {} episodes, {} instructions, {:.1} s of training",
                 k.env_steps, k.learner_steps, k.episodes, k.instructions, k.wall_s
             );
-            println!("model: {}", report.model.display());
-            println!("curves: {}", report.curves.display());
+            print_module_run(&run, &stop, &counts, &report.model, &report.curves);
+            return Ok(());
+        }
+        RunConfig::Perception(c) => {
+            let report = train_perception(&c, run.clone(), resume, &stop)?;
+            let k = report.counters;
+            let counts = format!(
+                "{} env steps, {} learner steps, {} frames, {} episodes, {:.1} s of training",
+                k.env_steps, k.learner_steps, k.frames, k.episodes, k.wall_s
+            );
+            print_module_run(&run, &stop, &counts, &report.model, &report.curves);
             return Ok(());
         }
     };
@@ -181,6 +193,19 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
+/// What a module's run (controller, perception) reports when it ends.
+fn print_module_run(run: &RunDir, stop: &StopFlag, counts: &str, model: &Path, curves: &Path) {
+    if stop.is_raised() {
+        println!(
+            "stopped and checkpointed; continue with `mujoban train --resume {}`",
+            run.root().display()
+        );
+    }
+    println!("{counts}");
+    println!("model: {}", model.display());
+    println!("curves: {}", curves.display());
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -190,7 +215,7 @@ mod tests {
     fn every_shipped_preset_parses_into_its_task() {
         let task = |c: RunConfig| match c {
             RunConfig::Task(t) => t,
-            RunConfig::Controller(_) => panic!("not a learning-core task"),
+            _ => panic!("not a learning-core task"),
         };
         let pm = task(load_config(Some("point-mass"), None).unwrap());
         assert!(matches!(pm.task, Task::PointMass { .. }));
@@ -220,10 +245,16 @@ mod tests {
             mujoban_agent::learned_controller::ControllerNetConfig::default(),
             "the preset's network is the default shape (the acting bench's)"
         );
-        let no = load_config(Some(&preset_name("perception", None).unwrap()), None)
-            .err()
-            .unwrap();
-        assert!(no.to_string().contains("cannot be trained yet"), "{no}");
+        let RunConfig::Perception(pc) =
+            load_config(Some(&preset_name("perception", None).unwrap()), None).unwrap()
+        else {
+            panic!("the perception preset is a perception run");
+        };
+        assert_eq!(
+            pc.task.net,
+            mujoban_agent::perception::PerceptionNetConfig::default(),
+            "the preset's network is the default shape"
+        );
         let e = TaskConfig::from_toml("[task]\nkind = \"point-mass\"\nbogus = 1\n", "x.toml").unwrap_err();
         assert!(e.to_string().contains("x.toml"), "{e}");
     }

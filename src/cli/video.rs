@@ -1,5 +1,6 @@
-//! Episode videos: the first-person and top-down views side by side over a caption strip
-//! (instruction, simulated time, return), written as an animated GIF.
+//! Episode videos: the first-person and top-down views (and, for an agent with learned
+//! perception, its current map) side by side over a caption strip (instruction, simulated
+//! time, return), written as an animated GIF.
 
 use anyhow::{Context, Result};
 use std::fs::File;
@@ -44,41 +45,53 @@ fn glyph(c: char) -> [u8; 5] {
     }
 }
 
-/// Writes frames of `2 * size` x `size + STRIP` pixels into a GIF.
+/// Writes frames of `panels * size` x `size + STRIP` pixels into a GIF.
 pub struct GifWriter {
     encoder: gif::Encoder<BufWriter<File>>,
     size: usize,
+    panels: usize,
     frame: Vec<u8>,
     /// Centiseconds each frame is shown.
     delay: u16,
 }
 
 impl GifWriter {
-    /// A GIF at `path` for views of `size` x `size` pixels, each frame shown `delay` cs.
-    pub fn create(path: &Path, size: usize, delay: u16) -> Result<GifWriter> {
+    /// A GIF at `path` for `panels` views of `size` x `size` pixels side by side, each frame
+    /// shown `delay` cs.
+    pub fn create(path: &Path, size: usize, panels: usize, delay: u16) -> Result<GifWriter> {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         }
         let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
-        let (w, h) = (2 * size, size + STRIP);
+        let (w, h) = (panels * size, size + STRIP);
         let mut encoder = gif::Encoder::new(BufWriter::new(file), w as u16, h as u16, &[])?;
         encoder.set_repeat(gif::Repeat::Infinite)?;
         Ok(GifWriter {
             encoder,
             size,
+            panels,
             frame: vec![0; w * h * 3],
             delay,
         })
     }
 
-    /// Adds one frame from two RGB images of `size` x `size` and a caption.
-    pub fn push(&mut self, ego: &[u8], top: &[u8], caption: &str) -> Result<()> {
-        let (s, w) = (self.size, 2 * self.size);
+    /// Adds one frame from the panels' RGB images (`size` x `size` each, as many as the
+    /// writer was created for) and a caption.
+    pub fn push(&mut self, views: &[&[u8]], caption: &str) -> Result<()> {
+        let (s, w) = (self.size, self.panels * self.size);
+        anyhow::ensure!(
+            views.len() == self.panels,
+            "{} views for {} panels",
+            views.len(),
+            self.panels
+        );
         self.frame.fill(24);
         for y in 0..s {
             let row = (y * w) * 3;
-            self.frame[row..row + s * 3].copy_from_slice(&ego[y * s * 3..(y + 1) * s * 3]);
-            self.frame[row + s * 3..row + 2 * s * 3].copy_from_slice(&top[y * s * 3..(y + 1) * s * 3]);
+            for (p, view) in views.iter().enumerate() {
+                self.frame[row + p * s * 3..row + (p + 1) * s * 3]
+                    .copy_from_slice(&view[y * s * 3..(y + 1) * s * 3]);
+            }
         }
         let mut x0 = 4;
         for c in caption.chars() {
@@ -104,4 +117,47 @@ impl GifWriter {
         self.encoder.write_frame(&frame)?;
         Ok(())
     }
+}
+
+/// Draws an abstract state (`levels`' encoding of a square grid) as a `size` x `size` RGB map
+/// in the top-down view's colours: walls grey, floor dark, targets red, boxes olive (green on
+/// a target), the walker blue.
+pub fn abstract_map(state: &[u8], size: usize) -> Vec<u8> {
+    use mujoban_levels::{CHANNELS, Channel};
+    let cells = state.len() / CHANNELS;
+    let n = (cells as f64).sqrt() as usize;
+    let mut out = vec![24u8; size * size * 3];
+    if n == 0 {
+        return out;
+    }
+    let has = |cell: usize, ch: Channel| state[cell * CHANNELS + ch.index()] != 0;
+    for y in 0..size {
+        for x in 0..size {
+            let (r, c) = (y * n / size, x * n / size);
+            let cell = r * n + c;
+            // Position inside the cell, 0..1, for the inset of pads, boxes and the walker.
+            let (fy, fx) = (
+                (y * n) as f32 / size as f32 - r as f32,
+                (x * n) as f32 / size as f32 - c as f32,
+            );
+            let inset = |m: f32| fx > m && fx < 1.0 - m && fy > m && fy < 1.0 - m;
+            let colour = if has(cell, Channel::Player) && inset(0.3) {
+                [40, 90, 255]
+            } else if has(cell, Channel::Box) && inset(0.1) {
+                if has(cell, Channel::Target) {
+                    [0, 200, 0]
+                } else {
+                    [173, 179, 60]
+                }
+            } else if has(cell, Channel::Target) && inset(0.05) {
+                [200, 0, 0]
+            } else if has(cell, Channel::Wall) {
+                [128, 128, 128]
+            } else {
+                [48, 48, 48]
+            };
+            out[(y * size + x) * 3..(y * size + x) * 3 + 3].copy_from_slice(&colour);
+        }
+    }
+    out
 }

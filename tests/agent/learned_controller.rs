@@ -17,9 +17,7 @@ use mujoban_sim::TimeLimit;
 use mujoban_sim::instruction::CompletionSource;
 
 fn scratch(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("mujoban-ctrl-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    crate::scratch(&format!("ctrl-{name}"))
 }
 
 fn tiny_net() -> ControllerNetConfig {

@@ -184,18 +184,18 @@ fn bad_input_is_an_error_message_not_a_panic() {
     assert!(e.contains("MUJOBAN_BOXOBAN_DIR"), "{e}");
     let e = mujoban_fails(&["eval", "--episodes", "1", "--planner", "magic"], &dir);
     assert!(e.contains("oracle, learned"), "{e}");
-    let e = mujoban_fails(&["eval", "--episodes", "1", "--perception", "learned"], &dir);
-    assert!(e.contains("perception is not built yet"), "{e}");
-    // No controller weights where the models folder points: the error names the command.
-    let out = Command::new(env!("CARGO_BIN_EXE_mujoban"))
-        .args(["eval", "--episodes", "1", "--controller", "learned"])
-        .current_dir(&dir)
-        .env("MUJOBAN_MODELS", dir.join("no-models"))
-        .output()
-        .expect("runs");
-    let e = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && !e.contains("panicked"), "{e}");
-    assert!(e.contains("mujoban train controller --preset cpu"), "{e}");
+    // No weights where the models folder points: the error names the command that trains them.
+    for (module, flag) in [("controller", "--controller"), ("perception", "--perception")] {
+        let out = Command::new(env!("CARGO_BIN_EXE_mujoban"))
+            .args(["eval", "--episodes", "1", flag, "learned"])
+            .current_dir(&dir)
+            .env("MUJOBAN_MODELS", dir.join("no-models"))
+            .output()
+            .expect("runs");
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && !e.contains("panicked"), "{e}");
+        assert!(e.contains(&format!("mujoban train {module} --preset cpu")), "{e}");
+    }
 }
 
 #[test]
@@ -228,6 +228,61 @@ fn eval_composes_agents_from_modules_and_reports_level_sets_by_name() {
         !text.contains("| 0 |"),
         "a level set is not difficulty 0:\n{text}"
     );
+}
+
+#[test]
+fn the_table_puts_our_rows_beside_the_papers_and_says_why_rows_are_missing() {
+    let dir = temp_dir("table");
+    // The classical row only, and the models folder empty: the learned rows say which
+    // command trains their modules.
+    let out = Command::new(env!("CARGO_BIN_EXE_mujoban"))
+        .args([
+            "table",
+            "--episodes",
+            "2",
+            "--rows",
+            "classical,all-learned",
+            "--out",
+            "tb",
+        ])
+        .current_dir(&dir)
+        .env("MUJOBAN_MODELS", dir.join("no-models"))
+        .output()
+        .expect("runs");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains(
+            "| classical (solver + scripted controller; not in the paper) | `true/oracle/scripted` |"
+        ),
+        "{text}"
+    );
+    assert!(
+        text.contains("| 100.0% | - | 100.0% | - | 100.0% | - | none / none / none |"),
+        "{text}"
+    );
+    assert!(text.contains("| modular: all learned | `learned/learned/learned` | - | 11.4 | - | 90.2% | - | 78.7% | - | 78.7% |"), "{text}");
+    assert!(
+        text.contains("modular: all learned: the learned perception is not trained yet"),
+        "{text}"
+    );
+    assert!(
+        text.contains("oracle planner + learned controller: not selected"),
+        "{text}"
+    );
+    assert!(
+        text.contains("monolithic MPO (best variant): not built in this project"),
+        "{text}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("tb/eval.json")).unwrap()).unwrap();
+    assert_eq!(json["rows"].as_array().unwrap().len(), 6);
+    let e = mujoban_fails(&["table", "--episodes", "1", "--rows", "nope"], &dir);
+    assert!(e.contains("nope") && e.contains("oracle-learned"), "{e}");
 }
 
 /// A tiny training run from a config file: the run folder holds the config (saved before

@@ -16,13 +16,10 @@ use mujoban_learn::train::{
     evaluate,
 };
 use mujoban_levels::{Difficulty, LevelSource, RewardConfig};
-use std::path::PathBuf;
 use std::time::Instant;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mujoban-learning-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+fn scratch(name: &str) -> std::path::PathBuf {
+    crate::scratch(&format!("learning-{name}"))
 }
 
 fn point_mass_config(seed: u64, env_steps: u64) -> TrainConfig {

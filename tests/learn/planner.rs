@@ -8,12 +8,9 @@ use mujoban_learn::nn::DrcConfig;
 use mujoban_learn::planner::{DaggerConfig, DaggerTrainer, Greedy, PlannerNet, evaluate_greedy, play_greedy};
 use mujoban_learn::run::{CheckpointReader, RunDir, StopFlag};
 use mujoban_levels::{Difficulty, Level, generate};
-use std::path::PathBuf;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mujoban-planner-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+fn scratch(name: &str) -> std::path::PathBuf {
+    crate::scratch(&format!("planner-{name}"))
 }
 
 fn tiny_net() -> DrcConfig {

@@ -25,7 +25,7 @@ mod mlp;
 mod resnet;
 mod resnet_lstm;
 
-pub use attention::{CellAttention, CellAttentionConfig, relative_cell_coords};
+pub use attention::{CellAttention, CellAttentionConfig, pixel_axis, relative_cell_coords};
 pub use categorical::{Categorical, CategoricalHead, CategoricalHeadConfig};
 pub use conv_lstm::{ConvLstmCell, ConvLstmConfig, ConvLstmState};
 pub use drc::{Drc, DrcConfig, DrcOutput, DrcState};

@@ -47,7 +47,7 @@ impl LearnedController {
 
     /// Loads the model folder `dir` (see [`ControllerNet::load`]).
     pub fn load(dir: &Path) -> Result<LearnedController> {
-        if !dir.join(super::net::WEIGHTS_FILE).exists() {
+        if !mujoban_learn::run::has_weights(dir) {
             return Err(crate::error::Error::NotTrained {
                 module: "controller",
                 command: "mujoban train controller --preset cpu",

@@ -21,11 +21,6 @@ use std::path::Path;
 /// Walker actions the controller emits (roll, steer).
 pub const ACTIONS: usize = 2;
 
-/// File of the network's shape inside a model folder.
-pub const NET_FILE: &str = "net.toml";
-/// File of the weights inside a model folder (burnpack, float32).
-pub const WEIGHTS_FILE: &str = "weights.bpk";
-
 /// The shape of the controller network.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -298,17 +293,9 @@ impl ControllerNet {
 
     /// Loads a model folder written by [`ControllerNet::save`].
     pub fn load(dir: &Path) -> Result<ControllerNet> {
-        let net = dir.join(NET_FILE);
-        let text =
-            std::fs::read_to_string(&net).map_err(|e| Error::Model(format!("{}: {e}", net.display())))?;
-        let config: ControllerNetConfig =
-            toml::from_str(&text).map_err(|e| Error::Model(format!("{}: {e}", net.display())))?;
+        let config: ControllerNetConfig = mujoban_learn::run::load_config(dir)?;
         let device = Device::flex();
-        let weights = dir.join(WEIGHTS_FILE);
-        let model = config
-            .init(&device)?
-            .try_load_file(&weights)
-            .map_err(|e| Error::Model(format!("{}: {e}", weights.display())))?;
+        let model = mujoban_learn::run::load_weights(dir, config.init(&device)?)?;
         Ok(ControllerNet {
             config,
             model,
@@ -318,15 +305,6 @@ impl ControllerNet {
 
     /// Writes `net.toml` and `weights.bpk` into `dir` (created if missing), each atomically.
     pub fn save(&self, dir: &Path) -> Result<()> {
-        let io = |e: std::io::Error| Error::Model(format!("{}: {e}", dir.display()));
-        std::fs::create_dir_all(dir).map_err(io)?;
-        let text = toml::to_string(&self.config).map_err(|e| Error::Model(e.to_string()))?;
-        mujoban_learn::run::write_atomic(&dir.join(NET_FILE), text.as_bytes())?;
-        let tmp = dir.join(format!(".{WEIGHTS_FILE}.tmp"));
-        self.model
-            .clone()
-            .save_file(&tmp)
-            .map_err(|e| Error::Model(format!("{}: {e}", tmp.display())))?;
-        std::fs::rename(&tmp, dir.join(WEIGHTS_FILE)).map_err(io)
+        Ok(mujoban_learn::run::save_model(dir, &self.config, &self.model)?)
     }
 }

@@ -5,7 +5,8 @@
 use super::config::ControllerDaggerConfig;
 use super::dagger::{ControllerCounters, ControllerDagger};
 use super::net::ControllerNetConfig;
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::run_config::{parse_run_config, task_kind};
 use mujoban_learn::run::{RunDir, StopFlag, plot};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -38,27 +39,15 @@ pub const KIND: &str = "controller";
 impl ControllerRunConfig {
     /// Parses a TOML config (`source` names it in errors).
     pub fn from_toml(text: &str, source: impl Into<PathBuf>) -> Result<ControllerRunConfig> {
-        let source = source.into();
-        let c: ControllerRunConfig =
-            toml::from_str(text).map_err(|e| Error::Config(format!("{}: {e}", source.display())))?;
-        if c.task.kind != KIND {
-            return Err(Error::Config(format!(
-                "{}: task.kind is {:?}, not {KIND:?}",
-                source.display(),
-                c.task.kind
-            )));
-        }
+        let c: ControllerRunConfig = parse_run_config(text, &source.into(), KIND)?;
         c.task.net.validate()?;
         c.task.dagger.validate()?;
         Ok(c)
     }
 
-    /// Whether `text` is a controller run's config (its `task.kind` is `"controller"`).
+    /// Whether `text` is a run config of this kind (its `task.kind` is [`KIND`]).
     pub fn is_controller(text: &str) -> bool {
-        toml::from_str::<toml::Table>(text)
-            .ok()
-            .and_then(|t| t.get("task")?.get("kind")?.as_str().map(|k| k == KIND))
-            .unwrap_or(false)
+        task_kind(text).as_deref() == Some(KIND)
     }
 }
 

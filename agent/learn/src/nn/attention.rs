@@ -21,9 +21,12 @@ pub struct CellAttentionConfig {
     /// Abstract grid rows and columns; cells are numbered row-major as in `levels`
     /// (default `[10, 10]`).
     pub grid: [usize; 2],
-    /// Channels of the attention CNN's hidden 3x3 ReLU'd convolutions; a 3x3 convolution to
-    /// one logit follows (default `[16, 16]`).
+    /// Channels of the attention CNN's hidden ReLU'd convolutions; a convolution to one logit
+    /// follows (default `[16, 16]`).
     pub hidden: Vec<usize>,
+    /// Square kernel of every convolution of the attention CNN, odd (default 3; 1 makes it a
+    /// per-pixel MLP, about 9 times cheaper).
+    pub kernel: usize,
 }
 
 impl Default for CellAttentionConfig {
@@ -31,6 +34,7 @@ impl Default for CellAttentionConfig {
         Self {
             grid: [mujoban_levels::difficulty::PADDED_SIZE; 2],
             hidden: vec![16, 16],
+            kernel: 3,
         }
     }
 }
@@ -43,20 +47,24 @@ impl CellAttentionConfig {
 
     /// Validates the config and builds the processor on `device`.
     pub fn init(&self, device: &Device) -> Result<CellAttention> {
-        if self.grid.contains(&0) || self.hidden.contains(&0) {
+        if self.grid.contains(&0) || self.hidden.contains(&0) || self.kernel % 2 == 0 {
             return Err(Error::Config {
                 field: "attention",
-                value: format!("grid {:?}, hidden {:?}", self.grid, self.hidden),
-                reason: "sizes must be positive",
+                value: format!(
+                    "grid {:?}, hidden {:?}, kernel {}",
+                    self.grid, self.hidden, self.kernel
+                ),
+                reason: "sizes must be positive and the kernel odd",
             });
         }
+        let (k, pad) = (self.kernel, self.kernel / 2);
         let mut convs = Vec::with_capacity(self.hidden.len() + 1);
         let mut cin = 4; // (dx, dy) of the cell, (u, v) of the pixel
         let layers = self.hidden.len() + 1;
         for (i, &c) in self.hidden.iter().chain(&[1]).enumerate() {
             convs.push(
-                Conv2dConfig::new([cin, c], [3, 3])
-                    .with_padding(PaddingConfig2d::Explicit(1, 1, 1, 1))
+                Conv2dConfig::new([cin, c], [k, k])
+                    .with_padding(PaddingConfig2d::Explicit(pad, pad, pad, pad))
                     // The last layer's output is a logit of the softmax over positions, where a
                     // bias cancels: it would be a parameter with no gradient.
                     .with_bias(i + 1 < layers)
@@ -93,6 +101,18 @@ impl CellAttention {
     /// [`forward`](Self::forward) and the attention weights `[B, rows * cols, H, W]` (each
     /// cell's sum to one), for inspection.
     pub fn forward_with_weights(&self, features: Tensor<4>, relative: Tensor<3>) -> (Tensor<4>, Tensor<4>) {
+        self.forward_with_prior(features, relative, None)
+    }
+
+    /// [`forward_with_weights`](Self::forward_with_weights) with `prior` logits `[B, rows *
+    /// cols, H * W]` added to the CNN's before the softmax (e.g. where the camera projects each
+    /// cell), so the CNN learns a correction to a geometric guess instead of the whole map.
+    pub fn forward_with_prior(
+        &self,
+        features: Tensor<4>,
+        relative: Tensor<3>,
+        prior: Option<Tensor<3>>,
+    ) -> (Tensor<4>, Tensor<4>) {
         let [b, c, h, w] = features.dims();
         let [rows, cols] = self.grid;
         let k = rows * cols;
@@ -109,7 +129,11 @@ impl CellAttention {
                 x = relu(x);
             }
         }
-        let weights = softmax(x.reshape([b, k, h * w]), 2); // [B, K, H W]
+        let mut logits = x.reshape([b, k, h * w]);
+        if let Some(prior) = prior {
+            logits = logits + prior;
+        }
+        let weights = softmax(logits, 2); // [B, K, H W]
         let flat = features.reshape([b, c, h * w]).swap_dims(1, 2); // [B, H W, C]
         let per_cell = weights.clone().matmul(flat); // [B, K, C]
         let map = per_cell.swap_dims(1, 2).reshape([b, c, rows, cols]);
@@ -117,15 +141,20 @@ impl CellAttention {
     }
 }
 
-/// Pixel coordinates `(u, v)` in `[-1, 1]` (column, row), `[2, H, W]`.
+/// The coordinate in `[-1, 1]` of position `i` of `n` along a feature-map axis: `2 i / (n - 1)
+/// - 1` (0 for a single position). The attention CNN's pixel coordinates, and where a
+/// geometric prior must place a point to agree with them.
+pub fn pixel_axis(n: usize, i: usize) -> f32 {
+    if n > 1 {
+        2.0 * i as f32 / (n - 1) as f32 - 1.0
+    } else {
+        0.0
+    }
+}
+
+/// Pixel coordinates `(u, v)` (column, row; see [`pixel_axis`]), `[2, H, W]`.
 fn pixel_coords(h: usize, w: usize, device: &Device) -> Tensor<3> {
-    let axis = |n: usize, i: usize| {
-        if n > 1 {
-            2.0 * i as f32 / (n - 1) as f32 - 1.0
-        } else {
-            0.0
-        }
-    };
+    let axis = pixel_axis;
     let mut data = Vec::with_capacity(2 * h * w);
     data.extend((0..h * w).map(|p| axis(w, p % w)));
     data.extend((0..h * w).map(|p| axis(h, p / w)));
@@ -169,6 +198,7 @@ mod tests {
         CellAttentionConfig {
             grid: [3, 4],
             hidden: vec![5],
+            kernel: 3,
         }
     }
 

@@ -1,7 +1,7 @@
 //! The learned planner's network as a deployable module: a [`Drc`] with its config, saved as a
 //! folder (`net.toml` + `weights.bpk`) and acting greedily on batches of abstract states.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::nn::input::abstract_states;
 use crate::nn::{Drc, DrcConfig};
 use burn::module::Module;
@@ -11,10 +11,7 @@ use mujoban_levels::{Action, Grid, State};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// File of the network's shape inside a model folder.
-pub const NET_FILE: &str = "net.toml";
-/// File of the weights inside a model folder (burnpack, float32).
-pub const WEIGHTS_FILE: &str = "weights.bpk";
+pub use crate::run::{NET_FILE, WEIGHTS_FILE};
 
 /// A planner network on a plain (inference) device.
 #[derive(Clone, Debug)]
@@ -49,45 +46,15 @@ impl PlannerNet {
 
     /// Loads a model folder written by [`PlannerNet::save`].
     pub fn load(dir: &Path) -> Result<PlannerNet> {
-        let net = dir.join(NET_FILE);
-        let text = std::fs::read_to_string(&net).map_err(|source| Error::Io {
-            path: net.clone(),
-            source,
-        })?;
-        let config: DrcConfig = toml::from_str(&text).map_err(|e| Error::Parse {
-            path: net,
-            reason: e.to_string(),
-        })?;
+        let config: DrcConfig = crate::run::load_config(dir)?;
         let device = Device::flex();
-        let weights = dir.join(WEIGHTS_FILE);
-        let drc = config
-            .init(&device)?
-            .try_load_file(&weights)
-            .map_err(|e| Error::Record {
-                path: weights,
-                reason: e.to_string(),
-            })?;
+        let drc = crate::run::load_weights(dir, config.init(&device)?)?;
         Ok(PlannerNet { config, drc, device })
     }
 
     /// Writes `net.toml` and `weights.bpk` into `dir` (created if missing), each atomically.
     pub fn save(&self, dir: &Path) -> Result<()> {
-        std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-            path: dir.to_path_buf(),
-            source,
-        })?;
-        let text = toml::to_string(&self.config).map_err(|e| Error::Parse {
-            path: dir.join(NET_FILE),
-            reason: e.to_string(),
-        })?;
-        crate::run::write_atomic(&dir.join(NET_FILE), text.as_bytes())?;
-        let tmp = dir.join(format!(".{WEIGHTS_FILE}.tmp"));
-        self.drc.clone().save_file(&tmp).map_err(|e| Error::Record {
-            path: tmp.clone(),
-            reason: e.to_string(),
-        })?;
-        let dest = dir.join(WEIGHTS_FILE);
-        std::fs::rename(&tmp, &dest).map_err(|source| Error::Io { path: dest, source })
+        crate::run::save_model(dir, &self.config, &self.drc)
     }
 
     /// Policy logits for `batch` states given as 0/1 bytes `[B, H, W, 4]`

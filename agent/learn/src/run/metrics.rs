@@ -70,11 +70,23 @@ pub enum Metric {
     CompletionPrecision,
     /// Recall of the completion predictor on the steps the actors visited.
     CompletionRecall,
+    /// Perception's loss (the layers' cross-entropies summed).
+    LossPerception,
+    /// Perception: share of wall cells right, on frames at least 100 env steps into an episode.
+    WallAccuracy,
+    /// Perception: share of target cells right, on the same frames.
+    TargetAccuracy,
+    /// Perception: share of box cells right, on the same frames.
+    BoxAccuracy,
+    /// Perception: share of those frames with the walker's cell right.
+    AgentAccuracy,
+    /// Perception: share of those frames with the whole abstract state right.
+    ExactState,
 }
 
 impl Metric {
     /// Every metric, in the order plots draw them.
-    pub const ALL: [Metric; 29] = [
+    pub const ALL: [Metric; 35] = [
         Metric::EpisodeReturn,
         Metric::EpisodeLength,
         Metric::Success,
@@ -104,6 +116,12 @@ impl Metric {
         Metric::LossCompletion,
         Metric::CompletionPrecision,
         Metric::CompletionRecall,
+        Metric::LossPerception,
+        Metric::WallAccuracy,
+        Metric::TargetAccuracy,
+        Metric::BoxAccuracy,
+        Metric::AgentAccuracy,
+        Metric::ExactState,
     ];
 
     /// The name in the JSON lines.
@@ -138,6 +156,12 @@ impl Metric {
             Metric::LossCompletion => "loss_completion",
             Metric::CompletionPrecision => "completion_precision",
             Metric::CompletionRecall => "completion_recall",
+            Metric::LossPerception => "loss_perception",
+            Metric::WallAccuracy => "wall_accuracy",
+            Metric::TargetAccuracy => "target_accuracy",
+            Metric::BoxAccuracy => "box_accuracy",
+            Metric::AgentAccuracy => "agent_accuracy",
+            Metric::ExactState => "exact_state",
         }
     }
 

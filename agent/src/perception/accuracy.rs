@@ -1,0 +1,190 @@
+//! Perception's accuracy on evaluation seeds: the classical agent plays each level while the
+//! perception module watches (it reads the same egocentric frames and poses it would read in
+//! a learned agent), and its estimate is compared with the true abstract state at control
+//! step 100 of every episode (issue 13's protocol; at the episode's last step before its end
+//! when it ends sooner) and on every frame from step 100 on.
+
+use super::module::Perception;
+use super::net::{CELLS, PerceptionNet};
+use super::trainer::AccuracyCounts;
+use crate::classical::classical_agent;
+use crate::error::{Error, Result};
+use crate::eval::{EvalConfig, Observed, eval_seed, run_episodes};
+use mujoban_levels::{CHANNELS, Channel, Difficulty};
+use mujoban_render::{PixelConfig, PixelVecEnv};
+use mujoban_sim::{EnvConfig, LevelSource, TimeLimit, VecEnv};
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// The control step at which the headline accuracy is taken.
+pub const MEASURE_STEP: u32 = 100;
+
+/// Accuracy on one difficulty.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DifficultyAccuracy {
+    /// The difficulty.
+    pub difficulty: Difficulty,
+    /// Episodes played.
+    pub episodes: usize,
+    /// One frame per episode: step 100, or the last step before the episode ended.
+    pub at_step: AccuracyCounts,
+    /// Every frame from step 100 on.
+    pub after: AccuracyCounts,
+    /// Episodes that ended before step 100 (measured at their last step).
+    pub ended_early: usize,
+}
+
+/// The result of [`perception_accuracy`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AccuracyReport {
+    /// Per difficulty, in the order asked.
+    pub difficulties: Vec<DifficultyAccuracy>,
+    /// Episode limit, control steps.
+    pub time_limit: u32,
+    /// Wall-clock seconds.
+    pub wall_seconds: f64,
+}
+
+/// Plays `episodes` evaluation episodes (bit 63 seeds, as `mujoban eval`) of each difficulty
+/// with the classical agent, each at most `time_limit` control steps, on `batch` slots, and
+/// measures `net`'s estimates; `progress` is called after each episode.
+pub fn perception_accuracy(
+    net: &PerceptionNet,
+    difficulties: &[Difficulty],
+    episodes: usize,
+    time_limit: u32,
+    batch: usize,
+    progress: &(dyn Fn() + Sync),
+) -> Result<AccuracyReport> {
+    if episodes == 0 || difficulties.is_empty() || batch == 0 || time_limit <= MEASURE_STEP {
+        return Err(Error::Config(format!(
+            "perception accuracy: need episodes, difficulties, a batch and a time limit above {MEASURE_STEP} steps"
+        )));
+    }
+    let t0 = Instant::now();
+    let eval = EvalConfig {
+        episodes,
+        ..EvalConfig::default()
+    };
+    let mut out = Vec::with_capacity(difficulties.len());
+    for &difficulty in difficulties {
+        let env_config = EnvConfig {
+            level: LevelSource::Generated { difficulty },
+            time_limit: TimeLimit::from_steps(time_limit)?,
+            ..EnvConfig::default()
+        };
+        let slots = batch.min(episodes);
+        let env = PixelVecEnv::new(VecEnv::new(env_config, slots)?, &PixelConfig::default())?;
+        let seeds: Vec<u64> = (0..episodes)
+            .map(|i| eval_seed(&eval, Some(difficulty), i))
+            .collect();
+        let mut perception = Perception::new(net.clone());
+        let mut result = DifficultyAccuracy {
+            difficulty,
+            episodes,
+            at_step: AccuracyCounts::default(),
+            after: AccuracyCounts::default(),
+            ended_early: 0,
+        };
+        // The latest comparison per slot, committed at step 100 or at the episode's end.
+        let mut latest: Vec<Option<(Vec<u8>, Vec<u8>)>> = vec![None; slots];
+        let mut failure: Option<Error> = None;
+        let mut observer = |o: &Observed<'_>| -> std::result::Result<(), crate::eval::ObserverError> {
+            if let Err(e) = perception.observe(o.batch) {
+                failure = Some(e);
+                return Err("perception failed".into());
+            }
+            for i in 0..o.batch.len() {
+                let step = o.steps[i];
+                if o.batch.is_last(i) {
+                    if let Some((est, truth)) = latest[i].take() {
+                        result.at_step.add(&est, &truth);
+                        result.ended_early += 1;
+                    }
+                    continue;
+                }
+                if o.batch.is_first(i) {
+                    latest[i] = None;
+                }
+                let est = perception.estimate(i).expect("observed above");
+                let truth = o.batch.slot(i).abstract_state;
+                if step < MEASURE_STEP {
+                    latest[i] = Some((est.to_vec(), truth.to_vec()));
+                } else {
+                    if step == MEASURE_STEP {
+                        latest[i] = None;
+                        result.at_step.add(est, truth);
+                    }
+                    result.after.add(est, truth);
+                }
+            }
+            Ok(())
+        };
+        let mut agent = classical_agent();
+        let run = run_episodes(
+            env,
+            &mut agent,
+            &seeds,
+            Some(difficulty),
+            progress,
+            Some(&mut observer),
+        );
+        if let Some(e) = failure {
+            return Err(e);
+        }
+        run?;
+        out.push(result);
+    }
+    Ok(AccuracyReport {
+        difficulties: out,
+        time_limit,
+        wall_seconds: t0.elapsed().as_secs_f64(),
+    })
+}
+
+impl AccuracyReport {
+    /// The report as Markdown tables (at step 100, and over every frame from step 100 on).
+    pub fn markdown(&self) -> String {
+        let pct = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{:.2}%", 100.0 * v));
+        let row = |d: &DifficultyAccuracy, a: &AccuracyCounts| {
+            format!(
+                "| {} | {} | {} | {} | {} | {} | {} |\n",
+                d.difficulty,
+                a.frames,
+                pct(a.cell_accuracy(Channel::Wall)),
+                pct(a.cell_accuracy(Channel::Target)),
+                pct(a.cell_accuracy(Channel::Box)),
+                pct(a.agent_accuracy()),
+                pct(a.exact_rate()),
+            )
+        };
+        let header = "| difficulty | frames | walls (per cell) | targets (per cell) | boxes (per cell) | walker's cell | whole state exact |\n|---|---|---|---|---|---|---|\n";
+        let mut s = format!(
+            "Perception on evaluation seeds, the classical agent driving; episodes of at most {} control steps; {:.1} s wall. {CELLS} cells x {CHANNELS} layers per state.\n\n",
+            self.time_limit, self.wall_seconds
+        );
+        s.push_str(&format!(
+            "At control step {MEASURE_STEP} of each episode (at its last step if it ended sooner):\n\n{header}"
+        ));
+        for d in &self.difficulties {
+            s.push_str(&row(d, &d.at_step));
+        }
+        s.push_str(&format!("\nEvery frame from step {MEASURE_STEP} on:\n\n{header}"));
+        for d in &self.difficulties {
+            s.push_str(&row(d, &d.after));
+        }
+        let early: Vec<String> = self
+            .difficulties
+            .iter()
+            .filter(|d| d.ended_early > 0)
+            .map(|d| format!("{}: {} of {}", d.difficulty, d.ended_early, d.episodes))
+            .collect();
+        if !early.is_empty() {
+            s.push_str(&format!(
+                "\nEpisodes solved before step {MEASURE_STEP} (measured at their last step): {}.\n",
+                early.join(", ")
+            ));
+        }
+        s
+    }
+}

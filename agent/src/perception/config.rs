@@ -1,0 +1,106 @@
+//! Settings of perception's supervised run (the `[task.train]` table of a perception preset).
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// Settings of perception's training run; every field has a default.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PerceptionTrainConfig {
+    /// Seed of the network's initialisation, the training episodes and every random choice
+    /// (default 1).
+    pub seed: u64,
+    /// Worlds played at once, the learner's batch (default 8).
+    pub envs: usize,
+    /// Env steps of the run, summed over slots (default 1,000,000).
+    pub env_steps: u64,
+    /// Frames per slot in one learner step: truncated back-propagation through time, the
+    /// belief carried (detached) from one chunk to the next (default 16).
+    pub chunk: usize,
+    /// Adam learning rate (default 1e-3).
+    pub lr: f64,
+    /// Share of instructions from the oracle solver; the rest are uniform over the five, so
+    /// the walker also meets the states a learned agent's mistakes lead to (default 0.7).
+    pub solver_share: f64,
+    /// Standard deviation of Gaussian noise on the scripted controller's actions (default 0.2).
+    pub action_noise: f32,
+    /// Frames this many env steps or more into an episode count for the accuracy metrics
+    /// (default 100, the protocol).
+    pub accuracy_after: u32,
+    /// Learner steps between metrics lines (default 10).
+    pub log_every: u64,
+    /// Env steps between checkpoints, each starting fresh episodes (default 40,960: 80
+    /// learner steps of the default batch).
+    pub segment_steps: u64,
+    /// Checkpoints kept (default 2).
+    pub keep_checkpoints: usize,
+    /// Show a progress bar (default true).
+    pub progress: bool,
+}
+
+impl Default for PerceptionTrainConfig {
+    fn default() -> Self {
+        PerceptionTrainConfig {
+            seed: 1,
+            envs: 8,
+            env_steps: 1_000_000,
+            chunk: 16,
+            lr: 1e-3,
+            solver_share: 0.7,
+            action_noise: 0.2,
+            accuracy_after: 100,
+            log_every: 10,
+            segment_steps: 40_960,
+            keep_checkpoints: 2,
+            progress: true,
+        }
+    }
+}
+
+impl PerceptionTrainConfig {
+    /// Checks the settings.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |what: &str| Err(Error::Config(format!("perception train: {what}")));
+        if self.envs == 0 || self.chunk == 0 {
+            return bad("envs and chunk must be positive");
+        }
+        if !(0.0..=1.0).contains(&self.solver_share) {
+            return bad("solver_share must be in [0, 1]");
+        }
+        if !(self.action_noise >= 0.0 && self.action_noise.is_finite()) {
+            return bad("action_noise must be finite and non-negative");
+        }
+        if !(self.lr > 0.0 && self.lr.is_finite()) {
+            return bad("lr must be positive");
+        }
+        if self.segment_steps == 0 || self.log_every == 0 || self.keep_checkpoints == 0 {
+            return bad("segment_steps, log_every and keep_checkpoints must be positive");
+        }
+        Ok(())
+    }
+
+    /// Env steps (summed over slots) of one learner step when the belief reads a frame every
+    /// `frame_skip` control steps.
+    pub fn env_steps_per_learner_step(&self, frame_skip: u32) -> u64 {
+        self.envs as u64 * frame_skip as u64 * self.chunk as u64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_validate_and_bad_values_are_named() {
+        let c = PerceptionTrainConfig::default();
+        c.validate().unwrap();
+        assert_eq!(c.env_steps_per_learner_step(4), 8 * 4 * 16);
+        let err = PerceptionTrainConfig {
+            solver_share: 1.5,
+            ..c
+        }
+        .validate()
+        .unwrap_err();
+        assert!(err.to_string().contains("solver_share"), "{err}");
+    }
+}

@@ -1,0 +1,432 @@
+//! Perception's network (AGENT.md section 4): the egocentric image through a ResNet to a
+//! feature map; the geometry-aware attention frame processor turns it into one feature vector
+//! per abstract cell, from each cell's centre relative to the walker's pose; a ConvLSTM over
+//! the 10x10 map is the belief; a per-cell classifier gives the logits of the four layers.
+//!
+//! The attention logits start from where the camera projects each cell (a prior the CNN
+//! corrects), and the pose-only cell features of [`geometry`](super::geometry) go to the belief and the
+//! classifier (two 1x1 convolutions with a ReLU between) beside the attended ones, so the
+//! belief can tell cells in view from cells out of it, and the agent layer can find the
+//! walker's own cell.
+//!
+//! [`PerceptionModel`] is the burn module (training); [`PerceptionNet`] the deployable one
+//! (inference device, model folder `net.toml` + `weights.bpk`, per-slot belief state).
+
+use super::geometry::{CELL_FEATURES, CellGeometry, cell_geometry};
+use crate::error::{Error, Result};
+use burn::module::Module;
+use burn::nn::conv::{Conv2d, Conv2dConfig};
+use burn::nn::pool::AvgPool2dConfig;
+use burn::prelude::*;
+use burn::tensor::activation::relu;
+use mujoban_learn::nn::input::images;
+use mujoban_learn::nn::{
+    CellAttention, CellAttentionConfig, ConvLstmCell, ConvLstmConfig, ConvLstmState, ResNet, ResNetConfig,
+};
+use mujoban_levels::CHANNELS;
+use mujoban_sim::config::ARENA_SIZE;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Side of the egocentric image perception reads, pixels (the render as it comes).
+pub const IMAGE_SIZE: usize = 64;
+/// Bytes of one input image.
+pub const IMAGE_BYTES: usize = IMAGE_SIZE * IMAGE_SIZE * 3;
+/// Abstract cells estimated (the padded 10x10 arena, row-major).
+pub const CELLS: usize = ARENA_SIZE * ARENA_SIZE;
+/// Cell centres in the walker's frame are divided by this, metres (about half the arena).
+pub const RELATIVE_SCALE: f32 = 5.0;
+
+/// The shape of the perception network.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PerceptionNetConfig {
+    /// Output channels of the image encoder's sections (default `[16, 32]`); its feature map
+    /// is attended, so it has no fully connected layer.
+    pub channels: Vec<usize>,
+    /// Residual blocks per encoder section (default 1).
+    pub blocks: usize,
+    /// Stride of the encoder's first convolution (default 2: 64x64 in, an 8x8 feature map
+    /// out with two sections).
+    pub first_stride: usize,
+    /// Hidden channels of the attention CNN (default `[32]`).
+    pub attention_hidden: Vec<usize>,
+    /// Kernel of the attention CNN (default 1: a per-pixel MLP of the cell's and the pixel's
+    /// coordinates, which is what the projection of a cell into the image depends on).
+    pub attention_kernel: usize,
+    /// Channels of the ConvLSTM belief (default 32).
+    pub belief: usize,
+    /// Kernel of the belief's convolutions (default 3).
+    pub kernel: usize,
+    /// Hidden channels of the per-cell classifier (two 1x1 convolutions; default 32).
+    pub head_hidden: usize,
+    /// The belief reads a frame every this many control steps (default 4: 5 frames per
+    /// simulated second), in training and in the deployed module alike.
+    pub frame_skip: u32,
+}
+
+impl Default for PerceptionNetConfig {
+    fn default() -> Self {
+        PerceptionNetConfig {
+            channels: vec![16, 32],
+            blocks: 1,
+            first_stride: 2,
+            attention_hidden: vec![32],
+            attention_kernel: 1,
+            belief: 32,
+            kernel: 3,
+            head_hidden: 32,
+            frame_skip: 4,
+        }
+    }
+}
+
+impl PerceptionNetConfig {
+    /// The image encoder.
+    pub fn encoder(&self) -> ResNetConfig {
+        ResNetConfig {
+            image_size: [IMAGE_SIZE, IMAGE_SIZE],
+            in_channels: 3,
+            channels: self.channels.clone(),
+            blocks: self.blocks,
+            first_stride: self.first_stride,
+            fc: None,
+        }
+    }
+
+    /// Checks the sizes.
+    pub fn validate(&self) -> Result<()> {
+        self.encoder()
+            .validate()
+            .map_err(|e| Error::Config(format!("net: {e}")))?;
+        if self.belief == 0 || self.head_hidden == 0 || self.kernel % 2 == 0 || self.frame_skip == 0 {
+            return Err(Error::Config(format!(
+                "net: belief {}, head_hidden {} and frame_skip {} must be positive and kernel {} odd",
+                self.belief, self.head_hidden, self.frame_skip, self.kernel
+            )));
+        }
+        Ok(())
+    }
+
+    /// Builds the network on `device`.
+    pub fn init(&self, device: &Device) -> Result<PerceptionModel> {
+        self.validate()?;
+        let learn = |e: mujoban_learn::Error| Error::Config(e.to_string());
+        let encoder = self.encoder().init(device).map_err(learn)?;
+        let attention = CellAttentionConfig {
+            grid: [ARENA_SIZE, ARENA_SIZE],
+            hidden: self.attention_hidden.clone(),
+            kernel: self.attention_kernel,
+        }
+        .init(device)
+        .map_err(learn)?;
+        let belief = ConvLstmConfig {
+            input: self.encoder().feature_channels() + 3 + CELL_FEATURES,
+            hidden: self.belief,
+            kernel: self.kernel,
+            ..ConvLstmConfig::default()
+        }
+        .init(device)
+        .map_err(learn)?;
+        let seen = self.encoder().feature_channels() + 3 + CELL_FEATURES;
+        let hidden = Conv2dConfig::new([self.belief + seen, self.head_hidden], [1, 1]).init(device);
+        let head = Conv2dConfig::new([self.head_hidden, CHANNELS], [1, 1]).init(device);
+        Ok(PerceptionModel {
+            encoder,
+            attention,
+            belief,
+            hidden,
+            head,
+        })
+    }
+
+    /// Floats in one slot's belief state (cell then hidden maps).
+    pub fn state_len(&self) -> usize {
+        2 * self.belief * CELLS
+    }
+}
+
+/// The perception network, built by [`PerceptionNetConfig::init`].
+#[derive(Module, Debug)]
+pub struct PerceptionModel {
+    encoder: ResNet,
+    attention: CellAttention,
+    belief: ConvLstmCell,
+    hidden: Conv2d,
+    head: Conv2d,
+}
+
+impl PerceptionModel {
+    /// One step of the belief for a batch of frames.
+    ///
+    /// # Shapes
+    /// - `images`: `[B, 3, 64, 64]`; `geometry`: of the frames' poses (see [`geometry`](super::geometry))
+    /// - output: logits `[B, CHANNELS, 10, 10]` (channels in `levels`' `Channel` order) and the
+    ///   next state
+    pub fn step(
+        &self,
+        images: Tensor<4>,
+        geometry: CellGeometry,
+        state: ConvLstmState,
+    ) -> (Tensor<4>, ConvLstmState) {
+        // The ResNet's map, and beside it the image's mean colour over each map position's
+        // patch: walls, floor, pads and boxes differ in colour, which a fresh network's
+        // features do not yet tell apart.
+        let features = self.encoder.features(images.clone());
+        let [_, _, fh, fw] = features.dims();
+        let colour = AvgPool2dConfig::new([IMAGE_SIZE / fh, IMAGE_SIZE / fw])
+            .with_strides([IMAGE_SIZE / fh, IMAGE_SIZE / fw])
+            .init()
+            .forward(images);
+        let features = Tensor::cat(vec![features, colour], 1);
+        let (per_cell, _) =
+            self.attention
+                .forward_with_prior(features, geometry.relative, Some(geometry.prior));
+        let seen = Tensor::cat(vec![per_cell, geometry.features], 1);
+        let next = self.belief.forward(seen.clone(), state);
+        // The classifier reads the belief and, as a skip past it, this frame's attended
+        // features: a cell in view is classified from what is seen now, the belief carries
+        // the rest.
+        let per_cell = relu(
+            self.hidden
+                .forward(Tensor::cat(vec![next.hidden.clone(), seen], 1)),
+        );
+        let logits = self.head.forward(per_cell);
+        (logits, next)
+    }
+}
+
+impl PerceptionNetConfig {
+    /// The per-cell inputs of frames `images` (`[B, 64, 64, 3]` bytes) seen from `poses`
+    /// for this network's feature map.
+    pub fn geometry(&self, poses: &[[f32; 3]], images: &[u8], device: &Device) -> CellGeometry {
+        cell_geometry(poses, images, self.encoder().feature_size(), device)
+    }
+}
+
+/// Builds the network of `config` on `device` with its weights drawn from `seed`.
+pub(crate) fn init_model(
+    config: &PerceptionNetConfig,
+    device: &Device,
+    seed: u64,
+) -> Result<PerceptionModel> {
+    config.validate()?;
+    mujoban_learn::train::seeded_init(
+        device,
+        seed,
+        || {
+            config
+                .init(device)
+                .map_err(|e| mujoban_learn::Error::Env(e.to_string()))
+        },
+        |m, touch| m.visit(touch),
+    )
+    .map_err(Error::from)
+}
+
+/// The belief state tensors of `states` (each [`PerceptionNetConfig::state_len`] long).
+pub(crate) fn state_tensor(states: &[&[f32]], belief: usize, device: &Device) -> ConvLstmState {
+    let b = states.len();
+    let half = belief * CELLS;
+    let (mut c, mut h) = (Vec::with_capacity(b * half), Vec::with_capacity(b * half));
+    for s in states {
+        c.extend_from_slice(&s[..half]);
+        h.extend_from_slice(&s[half..2 * half]);
+    }
+    let shape = [b, belief, ARENA_SIZE, ARENA_SIZE];
+    ConvLstmState {
+        cell: Tensor::from_data(TensorData::new(c, shape), device),
+        hidden: Tensor::from_data(TensorData::new(h, shape), device),
+    }
+}
+
+/// The per-slot states in `state`, cell then hidden.
+pub(crate) fn slot_states(state: ConvLstmState) -> Vec<Vec<f32>> {
+    let [b, ..] = state.cell.dims();
+    let c = state.cell.into_data().try_to_vec::<f32>().expect("float state");
+    let h = state.hidden.into_data().try_to_vec::<f32>().expect("float state");
+    let half = c.len() / b.max(1);
+    (0..b)
+        .map(|i| {
+            let mut s = c[i * half..(i + 1) * half].to_vec();
+            s.extend_from_slice(&h[i * half..(i + 1) * half]);
+            s
+        })
+        .collect()
+}
+
+/// Turns logits `[B, CHANNELS, 10, 10]` (flattened) into abstract states, `[B, 10, 10,
+/// CHANNELS]` bytes as `levels` encodes them: a wall, target or box where its logit is
+/// positive, the player on the cell of the largest player logit.
+pub fn decode_logits(logits: &[f32], out: &mut [u8]) {
+    use mujoban_levels::Channel;
+    let per = CHANNELS * CELLS;
+    for (l, o) in logits.chunks(per).zip(out.chunks_mut(per)) {
+        o.fill(0);
+        for ch in [Channel::Wall, Channel::Target, Channel::Box] {
+            let k = ch.index();
+            for cell in 0..CELLS {
+                o[cell * CHANNELS + k] = (l[k * CELLS + cell] > 0.0) as u8;
+            }
+        }
+        let p = Channel::Player.index();
+        let best = (0..CELLS)
+            .max_by(|&a, &b| l[p * CELLS + a].total_cmp(&l[p * CELLS + b]))
+            .unwrap_or(0);
+        o[best * CHANNELS + p] = 1;
+    }
+}
+
+/// A perception network on a plain (inference) device.
+#[derive(Clone, Debug)]
+pub struct PerceptionNet {
+    config: PerceptionNetConfig,
+    model: PerceptionModel,
+    device: Device,
+}
+
+impl PerceptionNet {
+    /// Wraps `model` (built from `config`), moving it off autodiff.
+    pub fn new(config: PerceptionNetConfig, model: &PerceptionModel) -> PerceptionNet {
+        PerceptionNet {
+            config,
+            model: model.valid(),
+            device: Device::flex(),
+        }
+    }
+
+    /// A freshly initialised (untrained) network of shape `config`, its weights drawn from
+    /// `seed` exactly as a training run with that seed starts.
+    pub fn init(config: PerceptionNetConfig, seed: u64) -> Result<PerceptionNet> {
+        let device = Device::flex().autodiff();
+        let model = init_model(&config, &device, seed)?;
+        Ok(PerceptionNet::new(config, &model))
+    }
+
+    /// The network's shape.
+    pub fn config(&self) -> &PerceptionNetConfig {
+        &self.config
+    }
+
+    /// The zero belief (an episode's start).
+    pub fn initial_state(&self) -> Vec<f32> {
+        vec![0.0; self.config.state_len()]
+    }
+
+    /// One step for `states.len()` slots: `images_u8` `[B, 64, 64, 3]` bytes and `poses`;
+    /// each slot's state is advanced in place and its estimate written to `estimates`
+    /// (`[B, 10, 10, CHANNELS]` bytes).
+    pub fn step(
+        &self,
+        images_u8: &[u8],
+        poses: &[[f32; 3]],
+        states: &mut [&mut Vec<f32>],
+        estimates: &mut [u8],
+    ) -> Result<()> {
+        let b = states.len();
+        if images_u8.len() != b * IMAGE_BYTES || poses.len() != b || estimates.len() != b * CELLS * CHANNELS {
+            return Err(Error::Config(format!(
+                "perception step: {b} slots need {} image bytes, {b} poses and {} estimate bytes; got {}, {} and {}",
+                b * IMAGE_BYTES,
+                b * CELLS * CHANNELS,
+                images_u8.len(),
+                poses.len(),
+                estimates.len()
+            )));
+        }
+        let refs: Vec<&[f32]> = states.iter().map(|s| s.as_slice()).collect();
+        let state = state_tensor(&refs, self.config.belief, &self.device);
+        let x = images(images_u8, b, IMAGE_SIZE, IMAGE_SIZE, &self.device)?;
+        let geometry = self.config.geometry(poses, images_u8, &self.device);
+        let (logits, next) = self.model.step(x, geometry, state);
+        let l = logits.into_data().try_to_vec::<f32>().expect("float logits");
+        decode_logits(&l, estimates);
+        for (s, n) in states.iter_mut().zip(slot_states(next)) {
+            **s = n;
+        }
+        Ok(())
+    }
+
+    /// Loads a model folder written by [`PerceptionNet::save`].
+    pub fn load(dir: &Path) -> Result<PerceptionNet> {
+        let config: PerceptionNetConfig = mujoban_learn::run::load_config(dir)?;
+        let device = Device::flex();
+        let model = mujoban_learn::run::load_weights(dir, config.init(&device)?)?;
+        Ok(PerceptionNet {
+            config,
+            model,
+            device,
+        })
+    }
+
+    /// Writes `net.toml` and `weights.bpk` into `dir` (created if missing), each atomically.
+    pub fn save(&self, dir: &Path) -> Result<()> {
+        Ok(mujoban_learn::run::save_model(dir, &self.config, &self.model)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mujoban_levels::Channel;
+
+    #[test]
+    fn every_parameter_gets_a_gradient_through_two_belief_steps() {
+        use burn::tensor::Distribution;
+        use mujoban_learn::nn::params_without_grad_in_trials;
+        let config = PerceptionNetConfig {
+            channels: vec![4, 8],
+            attention_hidden: vec![4],
+            belief: 4,
+            head_hidden: 4,
+            ..PerceptionNetConfig::default()
+        };
+        let missing = params_without_grad_in_trials(5, || {
+            let device = Device::flex().autodiff();
+            let model = config.init(&device).unwrap();
+            let poses = [[0.2, -0.4, 0.3], [1.0, 1.0, 2.5]];
+            let mut state = ConvLstmState::zeros(2, config.belief, [ARENA_SIZE, ARENA_SIZE], &device);
+            let mut loss = None;
+            for _ in 0..2 {
+                let images =
+                    Tensor::<4>::random([2, 3, IMAGE_SIZE, IMAGE_SIZE], Distribution::Default, &device);
+                let bytes: Vec<u8> = (0..2 * IMAGE_BYTES).map(|i| (i * 31 % 256) as u8).collect();
+                let (logits, next) = model.step(images, config.geometry(&poses, &bytes, &device), state);
+                state = next;
+                let l = logits.powf_scalar(2.0).sum();
+                loss = Some(match loss {
+                    Some(t) => t + l,
+                    None => l,
+                });
+            }
+            let grads = loss.unwrap().backward();
+            (model, grads)
+        });
+        assert!(missing.is_empty(), "no gradient for {missing:?}");
+    }
+
+    #[test]
+    fn logits_decode_to_positive_layers_and_one_player_cell() {
+        let mut logits = vec![-1.0f32; 2 * CHANNELS * CELLS];
+        let at = |b: usize, ch: Channel, cell: usize| (b * CHANNELS + ch.index()) * CELLS + cell;
+        logits[at(0, Channel::Wall, 3)] = 0.5;
+        logits[at(0, Channel::Box, 40)] = 2.0;
+        logits[at(0, Channel::Player, 17)] = -0.2;
+        logits[at(1, Channel::Target, 99)] = 0.1;
+        logits[at(1, Channel::Player, 5)] = 3.0;
+        logits[at(1, Channel::Player, 6)] = 2.0;
+        let mut out = vec![9u8; 2 * CELLS * CHANNELS];
+        decode_logits(&logits, &mut out);
+        let has = |b: usize, ch: Channel, cell: usize| out[(b * CELLS + cell) * CHANNELS + ch.index()] == 1;
+        let count = |b: usize| {
+            out[b * CELLS * CHANNELS..(b + 1) * CELLS * CHANNELS]
+                .iter()
+                .filter(|&&x| x == 1)
+                .count()
+        };
+        assert!(has(0, Channel::Wall, 3) && has(0, Channel::Box, 40) && has(0, Channel::Player, 17));
+        assert_eq!(count(0), 3, "nothing else is set, whatever was in the buffer");
+        assert!(has(1, Channel::Target, 99) && has(1, Channel::Player, 5) && !has(1, Channel::Player, 6));
+        assert_eq!(count(1), 2);
+    }
+}

@@ -1,0 +1,62 @@
+//! `mujoban perception`: learned perception's accuracy on evaluation seeds (the classical agent
+//! driving), at control step 100 and over every later frame, per difficulty.
+
+use super::write_atomic;
+use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use mujoban_agent::models::module_dir;
+use mujoban_agent::perception::{Perception, perception_accuracy};
+use mujoban_levels::Difficulty;
+use std::path::PathBuf;
+
+/// Arguments of `mujoban perception`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The model folder (default: the shipped `models/perception`, or `$MUJOBAN_MODELS/perception`).
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Comma-separated difficulties (1-5, or easy / medium / hard).
+    #[arg(long, value_delimiter = ',', default_value = "1,4,5")]
+    difficulty: Vec<Difficulty>,
+    /// Episodes per difficulty.
+    #[arg(long, default_value_t = 64)]
+    episodes: usize,
+    /// Episode limit, control steps (20 steps per simulated second).
+    #[arg(long, default_value_t = 300)]
+    steps: u32,
+    /// Slots of the batched environment.
+    #[arg(long, default_value_t = 16)]
+    batch: usize,
+    /// Where to write `accuracy.json` and `accuracy.md`.
+    #[arg(long, default_value = "out/perception")]
+    out: PathBuf,
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> Result<()> {
+    let dir = args.model.clone().unwrap_or_else(|| module_dir("perception"));
+    // `Perception::load` names the training command when the folder has no weights.
+    let net = Perception::load(&dir)?.net().clone();
+    let bar = ProgressBar::new((args.episodes * args.difficulty.len()) as u64);
+    bar.set_style(ProgressStyle::with_template(
+        "{bar:40} {pos}/{len} episodes, {elapsed} elapsed, eta {eta}",
+    )?);
+    let report = perception_accuracy(
+        &net,
+        &args.difficulty,
+        args.episodes,
+        args.steps,
+        args.batch,
+        &|| bar.inc(1),
+    )?;
+    bar.finish_and_clear();
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let json = args.out.join("accuracy.json");
+    let md = args.out.join("accuracy.md");
+    write_atomic(&json, &serde_json::to_string_pretty(&report)?)?;
+    let text = report.markdown();
+    write_atomic(&md, &text)?;
+    println!("{text}");
+    println!("wrote {} and {}", json.display(), md.display());
+    Ok(())
+}

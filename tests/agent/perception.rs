@@ -1,0 +1,232 @@
+//! Learned perception: its training run resumes exactly at a segment boundary, its model
+//! folder round-trips, one slot at a time equals all slots together, and an agent with it
+//! plans on its estimates rather than on the true abstract state.
+
+use mujoban_agent::eval::{EvalConfig, evaluate};
+use mujoban_agent::perception::net::{CELLS, IMAGE_BYTES};
+use mujoban_agent::perception::{
+    Perception, PerceptionNet, PerceptionNetConfig, PerceptionTrainConfig, PerceptionTrainer,
+};
+use mujoban_agent::{ModularAgent, Planner, ScriptedController};
+use mujoban_learn::run::{RunDir, StopFlag};
+use mujoban_levels::{CHANNELS, Difficulty};
+use mujoban_sim::ObsView;
+use mujoban_sim::TimeLimit;
+use mujoban_sim::instruction::Instruction;
+use std::sync::{Arc, Mutex};
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    crate::scratch(&format!("perc-{name}"))
+}
+
+fn tiny_net() -> PerceptionNetConfig {
+    PerceptionNetConfig {
+        channels: vec![4, 8],
+        attention_hidden: vec![4],
+        belief: 4,
+        head_hidden: 4,
+        ..PerceptionNetConfig::default()
+    }
+}
+
+fn tiny_train() -> PerceptionTrainConfig {
+    PerceptionTrainConfig {
+        seed: 9,
+        envs: 2,
+        chunk: 2,
+        env_steps: 64,
+        segment_steps: 32,
+        log_every: 1,
+        progress: false,
+        ..PerceptionTrainConfig::default()
+    }
+}
+
+/// Estimates of `net` over three steps of fixed inputs (a fingerprint of its weights).
+fn fingerprint(net: &PerceptionNet) -> Vec<u8> {
+    let b = 2;
+    let images: Vec<u8> = (0..b * IMAGE_BYTES).map(|i| (i * 37 % 251) as u8).collect();
+    let poses = [[0.3, -1.2, 0.4], [-2.0, 2.5, -2.0]];
+    let mut states: Vec<Vec<f32>> = (0..b).map(|_| net.initial_state()).collect();
+    let mut all = Vec::new();
+    for _ in 0..3 {
+        let mut est = vec![0u8; b * CELLS * CHANNELS];
+        let mut refs: Vec<&mut Vec<f32>> = states.iter_mut().collect();
+        net.step(&images, &poses, &mut refs, &mut est).unwrap();
+        all.extend(est);
+    }
+    all.extend(states.iter().flatten().map(|x| (x * 1e4) as i32 as u8));
+    all
+}
+
+#[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
+fn perception_resumed_at_a_segment_boundary_equals_the_uninterrupted_run() {
+    let stop = StopFlag::new();
+    let whole_dir = scratch("whole");
+    let mut whole = PerceptionTrainer::new(
+        tiny_train(),
+        tiny_net(),
+        Some(RunDir::create(&whole_dir).unwrap()),
+    )
+    .unwrap();
+    let untrained = fingerprint(&whole.net());
+    let done = whole.run(u64::MAX, &stop).unwrap();
+    assert_eq!((done.env_steps, done.learner_steps, done.frames), (64, 4, 16));
+    assert_ne!(
+        fingerprint(&whole.net()),
+        untrained,
+        "the learner changed the weights"
+    );
+
+    let part_dir = scratch("part");
+    let part_run = RunDir::create(&part_dir).unwrap();
+    part_run.save_config(&tiny_train()).unwrap();
+    let mut first = PerceptionTrainer::new(tiny_train(), tiny_net(), Some(part_run)).unwrap();
+    assert_eq!(first.run(32, &stop).unwrap().env_steps, 32);
+    drop(first);
+    let mut second =
+        PerceptionTrainer::resume(tiny_train(), tiny_net(), RunDir::open(&part_dir).unwrap()).unwrap();
+    let resumed = second.run(u64::MAX, &stop).unwrap();
+    assert_eq!(
+        (
+            resumed.env_steps,
+            resumed.learner_steps,
+            resumed.frames,
+            resumed.episodes
+        ),
+        (done.env_steps, done.learner_steps, done.frames, done.episodes)
+    );
+    assert_eq!(
+        fingerprint(&second.net()),
+        fingerprint(&whole.net()),
+        "same weights"
+    );
+    let metrics = std::fs::read_to_string(whole_dir.join("metrics.jsonl")).unwrap();
+    assert!(metrics.contains("loss_perception"), "{metrics}");
+    assert!(whole_dir.join("model").join("weights.bpk").exists());
+}
+
+#[test]
+fn model_folder_round_trips_and_one_slot_at_a_time_equals_all_together() {
+    let net = PerceptionNet::init(tiny_net(), 3).unwrap();
+    let dir = scratch("model");
+    net.save(&dir).unwrap();
+    let loaded = PerceptionNet::load(&dir).unwrap();
+    assert_eq!(fingerprint(&loaded), fingerprint(&net));
+    assert_ne!(
+        fingerprint(&PerceptionNet::init(tiny_net(), 4).unwrap()),
+        fingerprint(&net)
+    );
+    assert!(Perception::load(&dir).is_ok());
+
+    let b = 3;
+    let images: Vec<u8> = (0..b * IMAGE_BYTES).map(|i| (i * 11 % 256) as u8).collect();
+    let poses = [[0.0, 0.0, 0.0], [1.5, -0.5, 1.0], [-3.0, 3.0, 3.0]];
+    let per = CELLS * CHANNELS;
+    let mut together: Vec<Vec<f32>> = (0..b).map(|_| net.initial_state()).collect();
+    let mut est_together = Vec::new();
+    for _ in 0..2 {
+        let mut est = vec![0u8; b * per];
+        let mut refs: Vec<&mut Vec<f32>> = together.iter_mut().collect();
+        net.step(&images, &poses, &mut refs, &mut est).unwrap();
+        est_together.push(est);
+    }
+    for i in 0..b {
+        let mut alone = net.initial_state();
+        for (step, all) in est_together.iter().enumerate() {
+            let mut est = vec![0u8; per];
+            net.step(
+                &images[i * IMAGE_BYTES..(i + 1) * IMAGE_BYTES],
+                &poses[i..i + 1],
+                &mut [&mut alone],
+                &mut est,
+            )
+            .unwrap();
+            assert_eq!(est, all[i * per..(i + 1) * per], "slot {i} step {step}");
+        }
+        let diff = alone
+            .iter()
+            .zip(&together[i])
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f32, f32::max);
+        assert!(diff < 1e-5, "slot {i}: states differ by {diff}");
+    }
+    let mut est = vec![0u8; per];
+    assert!(
+        net.step(
+            &images[..IMAGE_BYTES],
+            &poses,
+            &mut [&mut net.initial_state()],
+            &mut est
+        )
+        .is_err()
+    );
+}
+
+/// A planner that records the abstract states it is shown and always says stay.
+struct Recorder(Arc<Mutex<Vec<Vec<u8>>>>);
+
+impl Planner for Recorder {
+    fn reset(&mut self) {}
+    fn plan(&mut self, obs: &ObsView) -> Instruction {
+        self.0.lock().unwrap().push(obs.abstract_state.to_vec());
+        Instruction::Stay
+    }
+}
+
+/// The abstract states the planner is shown over a short episode, with or without `perception`.
+fn shown(perception: Option<Perception>) -> Vec<Vec<u8>> {
+    let seen = Arc::new(Mutex::new(Vec::new()));
+    let recorder = seen.clone();
+    let agent = ModularAgent::new(
+        "recorder",
+        Box::new(move || Box::new(Recorder(recorder.clone()))),
+        Box::new(|| Box::new(ScriptedController::default())),
+    );
+    let mut agent = match perception {
+        Some(p) => agent.with_perception(p),
+        None => agent.with_needs(mujoban_agent::Needs {
+            egocentric: true,
+            top_down: false,
+        }),
+    };
+    let config = EvalConfig {
+        difficulties: vec![Difficulty::Hard],
+        episodes: 1,
+        batch: 1,
+        time_limit: TimeLimit::from_steps(30).unwrap(),
+        ..EvalConfig::default()
+    };
+    evaluate(&mut agent, &config, &|| {}).unwrap();
+    let states = seen.lock().unwrap().clone();
+    states
+}
+
+#[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
+fn an_agent_with_perception_plans_on_the_estimate_not_the_true_state() {
+    let truth = shown(None);
+    assert!(!truth.is_empty());
+    assert!(
+        truth
+            .iter()
+            .all(|s| s.len() == CELLS * CHANNELS && s.iter().any(|&x| x == 1)),
+        "without perception the planner sees the true state"
+    );
+    let net = PerceptionNet::init(tiny_net(), 5).unwrap();
+    let estimated = shown(Some(Perception::new(net)));
+    assert!(!estimated.is_empty());
+    // An untrained network's estimate is not the level: the state shown at the start differs
+    // (what follows differs too: the goals come from the estimate).
+    for (e, t) in estimated.iter().zip(&truth).take(1) {
+        assert_eq!(e.len(), t.len());
+        assert_ne!(e, t, "the planner was shown the true state");
+    }
+}
