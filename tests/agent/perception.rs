@@ -230,3 +230,28 @@ fn an_agent_with_perception_plans_on_the_estimate_not_the_true_state() {
         assert_ne!(e, t, "the planner was shown the true state");
     }
 }
+
+#[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
+fn accuracy_measures_each_episode_once_at_step_100_or_its_end() {
+    use mujoban_agent::perception::perception_accuracy;
+    let net = PerceptionNet::init(tiny_net(), 6).unwrap();
+    // 3 episodes on 2 slots: one slot runs out of episodes and replays one unrecorded.
+    let report = perception_accuracy(&net, &[Difficulty::Easy, Difficulty::Hard], 3, 130, 2, &|| {}).unwrap();
+    for d in &report.difficulties {
+        assert_eq!(d.at_step.frames, 3, "{d:?}");
+        assert!(d.ended_early <= 3);
+        // From step 100 to the 130-step limit: at most 30 frames per episode.
+        assert!(d.after.frames <= 3 * 30, "{d:?}");
+    }
+    let hard = &report.difficulties[1];
+    assert_eq!(
+        hard.ended_early, 0,
+        "the classical agent takes longer than 100 steps on hard levels"
+    );
+    assert_eq!(hard.after.frames, 3 * 30);
+    assert!(report.markdown().contains("| 5 | 3 |"), "{}", report.markdown());
+}

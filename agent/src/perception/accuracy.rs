@@ -97,7 +97,9 @@ pub fn perception_accuracy(
             for i in 0..o.batch.len() {
                 let step = o.steps[i];
                 if o.batch.is_last(i) {
-                    if let Some((est, truth)) = latest[i].take() {
+                    // (A slot with no episode left to play replays one unrecorded, its step
+                    // count held at 0: it is not measured.)
+                    if let Some((est, truth)) = latest[i].take().filter(|_| step > 0) {
                         result.at_step.add(&est, &truth);
                         result.ended_early += 1;
                     }

@@ -20,12 +20,6 @@ pub struct Perception {
     slots: Vec<SlotBelief>,
 }
 
-impl Clone for Perception {
-    fn clone(&self) -> Self {
-        Perception::new(self.net.clone())
-    }
-}
-
 impl Perception {
     /// Perception with `net` (no slots yet: they appear with the first batch).
     pub fn new(net: PerceptionNet) -> Perception {
