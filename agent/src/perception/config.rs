@@ -24,6 +24,12 @@ pub struct PerceptionTrainConfig {
     pub solver_share: f64,
     /// Standard deviation of Gaussian noise on the scripted controller's actions (default 0.2).
     pub action_noise: f32,
+    /// Weight of a positive cell in the target and box cross-entropies (default 4; walls, 72%
+    /// of a hard level's cells, weigh 1).
+    pub positive_weight: f32,
+    /// Weight of a cell in view in those cross-entropies, against 1 for a cell out of view
+    /// (default 4).
+    pub view_weight: f32,
     /// Frames this many env steps or more into an episode count for the accuracy metrics
     /// (default 100, the protocol).
     pub accuracy_after: u32,
@@ -48,6 +54,8 @@ impl Default for PerceptionTrainConfig {
             lr: 1e-3,
             solver_share: 0.7,
             action_noise: 0.2,
+            positive_weight: 4.0,
+            view_weight: 4.0,
             accuracy_after: 100,
             log_every: 10,
             segment_steps: 40_960,
@@ -69,6 +77,9 @@ impl PerceptionTrainConfig {
         }
         if !(self.action_noise >= 0.0 && self.action_noise.is_finite()) {
             return bad("action_noise must be finite and non-negative");
+        }
+        if !(self.positive_weight > 0.0 && self.view_weight > 0.0) {
+            return bad("positive_weight and view_weight must be positive");
         }
         if !(self.lr > 0.0 && self.lr.is_finite()) {
             return bad("lr must be positive");

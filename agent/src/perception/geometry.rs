@@ -28,6 +28,9 @@ pub const SAMPLE_HEIGHTS: [f32; 3] = [0.02, 0.15, 0.7];
 /// mean RGB of the 3x3 pixels there (3, in `[0, 1]`; zero out of view).
 pub const CELL_FEATURES: usize = 4 + 4 * SAMPLE_HEIGHTS.len();
 
+/// Index of the in-view flag among the [`CELL_FEATURES`].
+pub const IN_VIEW: usize = 2;
+
 /// Height of the point of a cell the prior projects, metres (a box's centre; pads lie on the
 /// floor, walls rise above).
 const PRIOR_HEIGHT: f32 = 0.15;
@@ -128,7 +131,7 @@ pub fn cell_geometry(
             if !(0.0..=1.0).contains(&fx) || !(0.0..=1.0).contains(&fy) {
                 continue;
             }
-            features[at(2, k)] = 1.0;
+            features[at(IN_VIEW, k)] = 1.0;
             // The projected point in the attention CNN's pixel coordinates.
             let to_axis = |frac: f32, len: usize| {
                 let index = frac * len as f32 - 0.5;

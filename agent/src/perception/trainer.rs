@@ -20,6 +20,7 @@
 //! uninterrupted one.
 
 use super::config::PerceptionTrainConfig;
+use super::geometry::IN_VIEW;
 use super::net::{
     CELLS, IMAGE_BYTES, IMAGE_SIZE, PerceptionModel, PerceptionNet, PerceptionNetConfig, decode_logits,
     init_model,
@@ -434,6 +435,10 @@ impl PerceptionTrainer {
         let mut bce_weight = vec![1.0f32; CHANNELS];
         bce_weight[Channel::Player.index()] = 0.0;
         let bce_weight = Tensor::<3>::from_data(TensorData::new(bce_weight, [1, CHANNELS, 1]), d);
+        // Positives weigh `positive_weight` in the rare layers (targets, boxes), 1 for walls.
+        let mut positive = vec![self.config.positive_weight; CHANNELS];
+        positive[Channel::Wall.index()] = 1.0;
+        let positive = Tensor::<3>::from_data(TensorData::new(positive, [1, CHANNELS, 1]), d);
         let p = Channel::Player.index();
         let mut loss: Option<Tensor<1>> = None;
         let mut estimates = vec![0u8; b * CELLS * CHANNELS];
@@ -448,6 +453,12 @@ impl PerceptionTrainer {
             let frames = &chunk.images[k * b * IMAGE_BYTES..(k + 1) * b * IMAGE_BYTES];
             let x = images(frames, b, IMAGE_SIZE, IMAGE_SIZE, d)?;
             let geometry = self.net_config.geometry(&chunk.poses[rows.clone()], frames, d);
+            let n = mujoban_sim::config::ARENA_SIZE;
+            let in_view = geometry
+                .features
+                .clone()
+                .slice([0..b, IN_VIEW..IN_VIEW + 1, 0..n, 0..n])
+                .reshape([b, 1, CELLS]);
             let (logits, next) = self.model.step(x, geometry, state);
             state = next;
             let labels = &chunk.labels[k * b * CELLS * CHANNELS..(k + 1) * b * CELLS * CHANNELS];
@@ -462,9 +473,18 @@ impl PerceptionTrainer {
             }
             let y = Tensor::<3>::from_data(TensorData::new(y, [b, CHANNELS, CELLS]), d);
             let l = logits.reshape([b, CHANNELS, CELLS]);
-            let bce =
-                relu(l.clone()) - l.clone() * y.clone() + l.clone().abs().neg().exp().add_scalar(1.0).log();
-            let bce = (bce * bce_weight.clone()).sum().div_scalar((b * CELLS) as f32);
+            // Weighted binary cross-entropy, stably: target and box positives weigh `positive_weight`
+            // (targets and boxes are 4% of cells), cells in view `view_weight` (unseen cells
+            // can only come from the belief's memory, and early on not even from that).
+            let log1p = l.clone().abs().neg().exp().add_scalar(1.0).log();
+            let miss = relu(l.clone().neg()) + log1p.clone(); // -log sigmoid(l)
+            let false_alarm = relu(l.clone()) + log1p; // -log(1 - sigmoid(l))
+            let c = &self.config;
+            let bce = miss * y.clone() * positive.clone() + false_alarm * y.clone().neg().add_scalar(1.0);
+            let cell_weight = in_view.mul_scalar(c.view_weight - 1.0).add_scalar(1.0);
+            let bce = (bce * bce_weight.clone() * cell_weight)
+                .sum()
+                .div_scalar((b * CELLS) as f32);
             let player = l.clone().slice([0..b, p..p + 1, 0..CELLS]).reshape([b, CELLS]);
             let onehot = y.slice([0..b, p..p + 1, 0..CELLS]).reshape([b, CELLS]);
             let ce = (log_softmax(player, 1) * onehot).sum().neg().div_scalar(b as f32);
