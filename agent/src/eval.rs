@@ -196,17 +196,7 @@ pub fn evaluate(
         let seeds: Vec<u64> = (0..config.episodes)
             .map(|i| eval_seed(config, group, i))
             .collect();
-        let records = match pixel_config(agent.needs()) {
-            Some(pixels) => run_episodes(
-                PixelVecEnv::new(vec, &pixels)?,
-                agent,
-                &seeds,
-                group,
-                progress,
-                None,
-            )?,
-            None => run_episodes(vec, agent, &seeds, group, progress, None)?,
-        };
+        let records = run_episodes_with_needs(vec, agent, &seeds, group, progress, None)?;
         episodes.extend(records);
     }
     let difficulties = groups
@@ -221,6 +211,28 @@ pub fn evaluate(
         threads: rayon::current_num_threads(),
         episodes,
     })
+}
+
+/// [`run_episodes`] on `env`, behind the pixel layer when `agent` needs pixels.
+pub fn run_episodes_with_needs(
+    env: VecEnv,
+    agent: &mut dyn Agent,
+    seeds: &[u64],
+    difficulty: Option<Difficulty>,
+    progress: &(dyn Fn() + Sync),
+    observer: Option<&mut Observer<'_>>,
+) -> Result<Vec<EpisodeRecord>> {
+    match pixel_config(agent.needs()) {
+        Some(pixels) => run_episodes(
+            PixelVecEnv::new(env, &pixels)?,
+            agent,
+            seeds,
+            difficulty,
+            progress,
+            observer,
+        ),
+        None => run_episodes(env, agent, seeds, difficulty, progress, observer),
+    }
 }
 
 /// What an [`Observer`] sees after the reset and after every step of [`run_episodes`].

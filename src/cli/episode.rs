@@ -6,9 +6,9 @@ use super::args::{AgentArgs, parse_time_limit};
 use crate::cli::video::{GifWriter, abstract_map};
 use anyhow::{Context, Result};
 use mujoban_agent::Agent;
-use mujoban_agent::eval::{EpisodeRecord, Observed, ObserverError, pixel_config, run_episodes};
+use mujoban_agent::eval::{EpisodeRecord, Observed, ObserverError, run_episodes_with_needs};
 use mujoban_levels::{Action, Difficulty};
-use mujoban_render::{PixelVecEnv, Renderer, RendererConfig, View};
+use mujoban_render::{Renderer, RendererConfig, View};
 use mujoban_sim::{EnvConfig, LevelSource, Scene, TimeLimit, VecEnv};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -152,25 +152,15 @@ pub fn record(
         frames += 1;
         Ok(())
     };
-    // Agents that read pixels (the learned controller) get them from the pixel layer.
-    let records = match pixel_config(agent.needs()) {
-        Some(pixels) => run_episodes(
-            PixelVecEnv::new(env, &pixels)?,
-            agent.as_mut(),
-            &[seed],
-            Some(difficulty),
-            &|| {},
-            Some(&mut observer),
-        )?,
-        None => run_episodes(
-            env,
-            agent.as_mut(),
-            &[seed],
-            Some(difficulty),
-            &|| {},
-            Some(&mut observer),
-        )?,
-    };
+    // Agents that read pixels (learned controller, perception) get them from the pixel layer.
+    let records = run_episodes_with_needs(
+        env,
+        agent.as_mut(),
+        &[seed],
+        Some(difficulty),
+        &|| {},
+        Some(&mut observer),
+    )?;
     let record = records.into_iter().next().context("the episode ran")?;
     Ok(Summary {
         record,
