@@ -8,6 +8,10 @@ use clap::{Parser, Subcommand};
 #[derive(Parser)]
 #[command(name = "mujoban", version, about)]
 struct Cli {
+    /// Without a subcommand (the demo): play the classical agent (true abstract state, the
+    /// solver, the scripted controller) on a medium level instead of the all-learned agent.
+    #[arg(long)]
+    classical: bool,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -38,6 +42,9 @@ enum Command {
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
+    if cli.classical && cli.command.is_some() {
+        anyhow::bail!("--classical picks the demo's agent; subcommands take `--agent classical`");
+    }
     match cli.command {
         Some(Command::Levels(args)) => cli::levels::run(args),
         Some(Command::Rollout(args)) => cli::rollout::run(args),
@@ -49,6 +56,6 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Fidelity(args)) => cli::fidelity::run(args),
         Some(Command::Train(args)) => cli::train::run(args),
         Some(Command::Plot(args)) => cli::plot::run(args),
-        None => cli::demo::run(),
+        None => cli::demo::run(cli.classical),
     }
 }

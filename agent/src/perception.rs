@@ -13,7 +13,7 @@ pub mod net;
 pub mod task;
 pub mod trainer;
 
-pub use accuracy::{AccuracyReport, perception_accuracy};
+pub use accuracy::{AccuracyReport, ViewSplit, perception_accuracy};
 pub use config::PerceptionTrainConfig;
 pub use module::Perception;
 pub use net::{PerceptionNet, PerceptionNetConfig};

@@ -69,6 +69,13 @@ impl AgentSpec {
         planner: PlannerKind::Oracle,
         controller: ControllerKind::Scripted,
     };
+
+    /// The all-learned agent: learned perception, planner and controller.
+    pub const ALL_LEARNED: AgentSpec = AgentSpec {
+        perception: PerceptionKind::Learned,
+        planner: PlannerKind::Learned,
+        controller: ControllerKind::Learned,
+    };
 }
 
 impl fmt::Display for AgentSpec {

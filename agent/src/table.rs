@@ -76,11 +76,7 @@ pub const ROWS: [TableRow; 6] = [
     TableRow {
         key: "all-learned",
         name: "modular: all learned",
-        spec: spec(
-            PerceptionKind::Learned,
-            PlannerKind::Learned,
-            ControllerKind::Learned,
-        ),
+        spec: Some(AgentSpec::ALL_LEARNED),
         paper: paper(Some(11.4), 0.902, 0.787, 0.787),
     },
     TableRow {

@@ -10,7 +10,8 @@ use std::path::PathBuf;
 #[derive(clap::Args, Clone, Debug)]
 pub struct AgentArgs {
     /// Shorthand for a whole agent: `classical` = `--perception true --planner oracle
-    /// --controller scripted`. Overrides the three module flags.
+    /// --controller scripted`, `all-learned` = every module learned. Overrides the three
+    /// module flags.
     #[arg(long)]
     agent: Option<String>,
     /// Where the planner's abstract state comes from: `true` or `learned`.
@@ -34,8 +35,9 @@ impl AgentArgs {
                 controller: self.controller,
             }),
             Some("classical") => Ok(AgentSpec::CLASSICAL),
+            Some("all-learned") => Ok(AgentSpec::ALL_LEARNED),
             Some(other) => anyhow::bail!(
-                "unknown agent {other:?}; available shorthands: classical (or name the modules with --perception, --planner, --controller)"
+                "unknown agent {other:?}; available shorthands: classical, all-learned (or name the modules with --perception, --planner, --controller)"
             ),
         }
     }

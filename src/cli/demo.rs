@@ -1,39 +1,48 @@
-//! The main job on built-in defaults: the classical agent (true abstract state, the solver as
-//! planner, the scripted controller) solves one medium (difficulty 4) level in the physical
-//! peg world; the episode is written to `out/demo.gif` and summarised.
+//! The main job on built-in defaults: the all-learned agent (learned perception, planner and
+//! controller, the shipped weights of `models/`) plays one easy (difficulty 1) level of the
+//! physical peg world; the episode is written to `out/demo.gif` (first-person view, top-down
+//! view, perception's current map) and summarised. `--classical` plays the classical agent
+//! (true abstract state, the solver, the scripted controller) on a medium level instead.
 
 use crate::cli::episode::{print_summary, record};
-use anyhow::Result;
-use mujoban_agent::classical_agent;
+use anyhow::{Context, Result};
+use mujoban_agent::{AgentSpec, build_agent, classical_agent};
 use mujoban_levels::Difficulty;
 use mujoban_sim::TimeLimit;
 use std::path::Path;
 use std::time::Instant;
 
-/// Difficulty of the demo level (medium).
-const DEMO_DIFFICULTY: Difficulty = Difficulty::Medium;
-/// Seed of the demo episode.
-const DEMO_SEED: u64 = 3;
+/// The all-learned agent's demo level: difficulty and seed (a training-side seed, bit 63
+/// clear; RESULTS.md has the agent's rates on evaluation seeds).
+const LEARNED_LEVEL: (Difficulty, u64) = (Difficulty::Easy, 3);
+/// The classical agent's demo level.
+const CLASSICAL_LEVEL: (Difficulty, u64) = (Difficulty::Medium, 3);
 /// Where the video goes.
 const DEMO_GIF: &str = "out/demo.gif";
 
-/// Runs the demo.
-pub fn run() -> Result<()> {
-    println!(
-        "mujoban demo: the classical agent on a difficulty-{DEMO_DIFFICULTY} level (seed {DEMO_SEED}) of the peg world"
-    );
+/// Runs the demo: the all-learned agent, or with `classical` the classical one.
+pub fn run(classical: bool) -> Result<()> {
+    let ((difficulty, seed), agent, name) = if classical {
+        (
+            CLASSICAL_LEVEL,
+            Box::new(classical_agent()) as _,
+            "the classical agent".to_string(),
+        )
+    } else {
+        let spec = AgentSpec::ALL_LEARNED;
+        let agent = build_agent(spec).with_context(|| {
+            format!("building the all-learned agent ({spec}); `mujoban --classical` runs the classical demo")
+        })?;
+        (LEARNED_LEVEL, agent, format!("the all-learned agent ({spec})"))
+    };
+    println!("mujoban demo: {name} on a difficulty-{difficulty} level (seed {seed}) of the peg world");
     let t0 = Instant::now();
     let out = Path::new(DEMO_GIF);
-    let summary = record(
-        Box::new(classical_agent()),
-        DEMO_DIFFICULTY,
-        DEMO_SEED,
-        out,
-        160,
-        2,
-        TimeLimit::EVAL,
-    )?;
+    let summary = record(agent, difficulty, seed, out, 160, 2, TimeLimit::EVAL)?;
     print_summary(&summary, out, t0.elapsed().as_secs_f64());
-    println!("\nmore: `mujoban --help` (levels, rollout, render, eval, episode)");
+    if !classical {
+        println!("\nthe classical agent: `mujoban --classical`");
+    }
+    println!("more: `mujoban --help` (levels, rollout, render, eval, table, episode, train)");
     Ok(())
 }

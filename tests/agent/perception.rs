@@ -9,7 +9,7 @@ use mujoban_agent::perception::{
 };
 use mujoban_agent::{ModularAgent, Planner, ScriptedController};
 use mujoban_learn::run::{RunDir, StopFlag};
-use mujoban_levels::{CHANNELS, Difficulty};
+use mujoban_levels::{CHANNELS, Channel, Difficulty};
 use mujoban_sim::ObsView;
 use mujoban_sim::TimeLimit;
 use mujoban_sim::instruction::Instruction;
@@ -254,4 +254,21 @@ fn accuracy_measures_each_episode_once_at_step_100_or_its_end() {
     );
     assert_eq!(hard.after.frames, 3 * 30);
     assert!(report.markdown().contains("| 5 | 3 |"), "{}", report.markdown());
+    for d in &report.difficulties {
+        // Every cell of every step-100 frame is either seen or not; the walker looked at
+        // some of the level by then and not at all of the padded map.
+        let v = &d.at_step_by_view;
+        assert_eq!(v.seen + v.unseen, 3 * CELLS as u64, "{d:?}");
+        let share = v.seen_share().unwrap();
+        assert!(share > 0.05 && share < 1.0, "{}: {share}", d.difficulty);
+        // The split re-adds to the layer totals.
+        for ch in [Channel::Wall, Channel::Target, Channel::Box] {
+            let k = ch.index();
+            assert_eq!(
+                v.seen_right[k] + v.unseen_right[k],
+                d.at_step.cells_right[k],
+                "{ch:?}"
+            );
+        }
+    }
 }

@@ -2,8 +2,11 @@
 //! perception module watches (it reads the same egocentric frames and poses it would read in
 //! a learned agent), and its estimate is compared with the true abstract state at control
 //! step 100 of every episode (issue 13's protocol; at the episode's last step before its end
-//! when it ends sooner) and on every frame from step 100 on.
+//! when it ends sooner) and on every frame from step 100 on. At step 100 the cells are also
+//! split by whether they were ever in the camera's field of view on a frame perception read
+//! (occlusion aside): what was never in view can only be inferred, not seen.
 
+use super::geometry::cells_in_view;
 use super::module::Perception;
 use super::net::{CELLS, PerceptionNet};
 use super::trainer::AccuracyCounts;
@@ -32,6 +35,55 @@ pub struct DifficultyAccuracy {
     pub after: AccuracyCounts,
     /// Episodes that ended before step 100 (measured at their last step).
     pub ended_early: usize,
+    /// The frames of `at_step`, cell by cell, split by whether the cell was in view on some
+    /// frame perception read so far.
+    pub at_step_by_view: ViewSplit,
+}
+
+/// Per-cell accuracy split by whether the cell has been in view.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ViewSplit {
+    /// Cells that have been in view (summed over frames).
+    pub seen: u64,
+    /// Cells that have not.
+    pub unseen: u64,
+    /// Per layer (`Channel` order), seen cells right.
+    pub seen_right: [u64; CHANNELS],
+    /// Per layer, unseen cells right.
+    pub unseen_right: [u64; CHANNELS],
+}
+
+impl ViewSplit {
+    /// Adds one frame; `seen` marks the cells that have been in view.
+    pub fn add(&mut self, estimate: &[u8], truth: &[u8], seen: &[bool; CELLS]) {
+        for (c, &was) in seen.iter().enumerate() {
+            let (count, right) = if was {
+                (&mut self.seen, &mut self.seen_right)
+            } else {
+                (&mut self.unseen, &mut self.unseen_right)
+            };
+            *count += 1;
+            for ch in 0..CHANNELS {
+                right[ch] += (estimate[c * CHANNELS + ch] == truth[c * CHANNELS + ch]) as u64;
+            }
+        }
+    }
+
+    /// Share of cells that have been in view.
+    pub fn seen_share(&self) -> Option<f64> {
+        let all = self.seen + self.unseen;
+        (all > 0).then(|| self.seen as f64 / all as f64)
+    }
+
+    /// Layer `ch`'s accuracy on seen (`true`) or unseen cells.
+    pub fn accuracy(&self, ch: Channel, seen: bool) -> Option<f64> {
+        let (count, right) = if seen {
+            (self.seen, &self.seen_right)
+        } else {
+            (self.unseen, &self.unseen_right)
+        };
+        (count > 0).then(|| right[ch.index()] as f64 / count as f64)
+    }
 }
 
 /// The result of [`perception_accuracy`].
@@ -85,9 +137,14 @@ pub fn perception_accuracy(
             at_step: AccuracyCounts::default(),
             after: AccuracyCounts::default(),
             ended_early: 0,
+            at_step_by_view: ViewSplit::default(),
         };
-        // The latest comparison per slot, committed at step 100 or at the episode's end.
-        let mut latest: Vec<Option<(Vec<u8>, Vec<u8>)>> = vec![None; slots];
+        let skip = net.config().frame_skip;
+        // Per slot, the cells in view on some frame perception read this episode.
+        let mut seen: Vec<[bool; CELLS]> = vec![[false; CELLS]; slots];
+        // The latest comparison per slot (and the cells seen by then), committed at step 100
+        // or at the episode's end.
+        let mut latest: Vec<Option<(Vec<u8>, Vec<u8>, [bool; CELLS])>> = vec![None; slots];
         let mut failure: Option<Error> = None;
         let mut observer = |o: &Observed<'_>| -> std::result::Result<(), crate::eval::ObserverError> {
             if let Err(e) = perception.observe(o.batch) {
@@ -99,23 +156,33 @@ pub fn perception_accuracy(
                 if o.batch.is_last(i) {
                     // (A slot with no episode left to play replays one unrecorded, its step
                     // count held at 0: it is not measured.)
-                    if let Some((est, truth)) = latest[i].take().filter(|_| step > 0) {
+                    if let Some((est, truth, was)) = latest[i].take().filter(|_| step > 0) {
                         result.at_step.add(&est, &truth);
+                        result.at_step_by_view.add(&est, &truth, &was);
                         result.ended_early += 1;
                     }
                     continue;
                 }
                 if o.batch.is_first(i) {
                     latest[i] = None;
+                    seen[i] = [false; CELLS];
+                }
+                // The frames perception reads (see `Perception::observe`).
+                if step.is_multiple_of(skip) {
+                    let view = cells_in_view(*o.batch.slot(i).pose);
+                    for (s, v) in seen[i].iter_mut().zip(view) {
+                        *s |= v;
+                    }
                 }
                 let est = perception.estimate(i).expect("observed above");
                 let truth = o.batch.slot(i).abstract_state;
                 if step < MEASURE_STEP {
-                    latest[i] = Some((est.to_vec(), truth.to_vec()));
+                    latest[i] = Some((est.to_vec(), truth.to_vec(), seen[i]));
                 } else {
                     if step == MEASURE_STEP {
                         latest[i] = None;
                         result.at_step.add(est, truth);
+                        result.at_step_by_view.add(est, truth, &seen[i]);
                     }
                     result.after.add(est, truth);
                 }
@@ -174,6 +241,22 @@ impl AccuracyReport {
         s.push_str(&format!("\nEvery frame from step {MEASURE_STEP} on:\n\n{header}"));
         for d in &self.difficulties {
             s.push_str(&row(d, &d.after));
+        }
+        s.push_str(&format!(
+            "\nAt step {MEASURE_STEP}, cells that had been in the field of view on a frame perception read (occlusion aside) and cells that had not:\n\n| difficulty | cells seen | walls (seen / unseen) | targets (seen / unseen) | boxes (seen / unseen) |\n|---|---|---|---|---|\n"
+        ));
+        for d in &self.difficulties {
+            let v = &d.at_step_by_view;
+            let pair =
+                |ch: Channel| format!("{} / {}", pct(v.accuracy(ch, true)), pct(v.accuracy(ch, false)));
+            s.push_str(&format!(
+                "| {} | {} | {} | {} | {} |\n",
+                d.difficulty,
+                pct(v.seen_share()),
+                pair(Channel::Wall),
+                pair(Channel::Target),
+                pair(Channel::Box),
+            ));
         }
         let early: Vec<String> = self
             .difficulties

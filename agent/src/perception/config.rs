@@ -25,7 +25,8 @@ pub struct PerceptionTrainConfig {
     /// Standard deviation of Gaussian noise on the scripted controller's actions (default 0.2).
     pub action_noise: f32,
     /// Weight of a positive cell in the target and box cross-entropies (default 4; walls, 72%
-    /// of a hard level's cells, weigh 1).
+    /// of a hard level's cells, weigh 1). The loss shifts those layers' logits by ln(weight),
+    /// so the network's own logits stay calibrated (threshold 0 = probability one half).
     pub positive_weight: f32,
     /// Weight of a cell in view in those cross-entropies, against 1 for a cell out of view
     /// (default 4).

@@ -12,9 +12,10 @@ use super::net::{CELLS, IMAGE_SIZE, RELATIVE_SCALE};
 use burn::prelude::*;
 use mujoban_learn::nn::pixel_axis;
 use mujoban_render::camera::{project_to_pixel, projection_matrix, view_matrix};
+use mujoban_sim::Camera;
 use mujoban_sim::config::ARENA_SIZE;
 use mujoban_sim::egocentric_camera;
-use mujoban_sim::glam::Vec3;
+use mujoban_sim::glam::{Mat4, Vec3};
 use mujoban_sim::walker::BALL_RADIUS;
 use mujoban_sim::world::cell_centre;
 
@@ -30,6 +31,9 @@ pub const CELL_FEATURES: usize = 4 + 4 * SAMPLE_HEIGHTS.len();
 
 /// Index of the in-view flag among the [`CELL_FEATURES`].
 pub const IN_VIEW: usize = 2;
+
+/// Index of the walker tent among the [`CELL_FEATURES`].
+pub const TENT: usize = 3;
 
 /// Height of the point of a cell the prior projects, metres (a box's centre; pads lie on the
 /// floor, walls rise above).
@@ -85,13 +89,12 @@ pub fn cell_geometry(
     let mut prior = vec![0.0f32; b * CELLS * h * w];
     let size = IMAGE_SIZE as u32;
     for (i, &[px, py, yaw]) in poses.iter().enumerate() {
-        let camera = egocentric_camera(Vec3::new(px, py, BALL_RADIUS), yaw);
-        let view_proj = projection_matrix(&camera, 1.0, 0.05, 50.0) * view_matrix(&camera);
+        let (camera, view_proj) = camera_of(px, py, yaw);
         let at = |f: usize, k: usize| (i * CELL_FEATURES + f) * CELLS + k;
         for (k, &[cx, cy]) in centres.iter().enumerate() {
             features[at(0, k)] = rel[(i * CELLS + k) * 2];
             features[at(1, k)] = rel[(i * CELLS + k) * 2 + 1];
-            features[at(3, k)] = (1.0 - (cx - px).abs()).max(0.0) * (1.0 - (cy - py).abs()).max(0.0);
+            features[at(TENT, k)] = (1.0 - (cx - px).abs()).max(0.0) * (1.0 - (cy - py).abs()).max(0.0);
             let image = &images[i * frame..(i + 1) * frame];
             for (j, &z) in SAMPLE_HEIGHTS.iter().enumerate() {
                 let point = Vec3::new(cx, cy, z);
@@ -122,15 +125,9 @@ pub fn cell_geometry(
                     features[at(5 + 4 * j + c, k)] = v / count;
                 }
             }
-            let point = Vec3::new(cx, cy, PRIOR_HEIGHT);
-            let ahead = (point - camera.position).dot(camera.forward) > 0.05;
-            let Some([x, y]) = project_to_pixel(&view_proj, point, size, size).filter(|_| ahead) else {
+            let Some([fx, fy]) = view_fraction(&camera, &view_proj, cx, cy) else {
                 continue;
             };
-            let (fx, fy) = (x / size as f32, y / size as f32);
-            if !(0.0..=1.0).contains(&fx) || !(0.0..=1.0).contains(&fy) {
-                continue;
-            }
             features[at(IN_VIEW, k)] = 1.0;
             // The projected point in the attention CNN's pixel coordinates.
             let to_axis = |frac: f32, len: usize| {
@@ -154,6 +151,39 @@ pub fn cell_geometry(
         features: Tensor::from_data(TensorData::new(features, [b, CELL_FEATURES, n, n]), device),
         prior: Tensor::from_data(TensorData::new(prior, [b, CELLS, h * w]), device),
     }
+}
+
+/// The egocentric camera of pose `(px, py, yaw)` and its view-projection matrix.
+fn camera_of(px: f32, py: f32, yaw: f32) -> (Camera, Mat4) {
+    let camera = egocentric_camera(Vec3::new(px, py, BALL_RADIUS), yaw);
+    let view_proj = projection_matrix(&camera, 1.0, 0.05, 50.0) * view_matrix(&camera);
+    (camera, view_proj)
+}
+
+/// Where the centre of cell `(cx, cy)` (at [`PRIOR_HEIGHT`]) lands in the frame, as
+/// fractions of its width and height, or `None` when it is out of the field of view. Walls in
+/// between are not considered: a cell in view may be hidden behind one.
+fn view_fraction(camera: &Camera, view_proj: &Mat4, cx: f32, cy: f32) -> Option<[f32; 2]> {
+    let size = IMAGE_SIZE as u32;
+    let point = Vec3::new(cx, cy, PRIOR_HEIGHT);
+    if (point - camera.position).dot(camera.forward) <= 0.05 {
+        return None;
+    }
+    let [x, y] = project_to_pixel(view_proj, point, size, size)?;
+    let (fx, fy) = (x / size as f32, y / size as f32);
+    ((0.0..=1.0).contains(&fx) && (0.0..=1.0).contains(&fy)).then_some([fx, fy])
+}
+
+/// Which of the [`CELLS`] cells are in the field of view of pose `[x, y, yaw]` (the
+/// [`IN_VIEW`] feature; occlusion is not considered).
+pub fn cells_in_view(pose: [f32; 3]) -> [bool; CELLS] {
+    let [px, py, yaw] = pose;
+    let (camera, view_proj) = camera_of(px, py, yaw);
+    let n = ARENA_SIZE;
+    std::array::from_fn(|k| {
+        let c = cell_centre(k / n, k % n, n, n);
+        view_fraction(&camera, &view_proj, c.x, c.y).is_some()
+    })
 }
 
 #[cfg(test)]

@@ -12,18 +12,18 @@
 //! [`PerceptionModel`] is the burn module (training); [`PerceptionNet`] the deployable one
 //! (inference device, model folder `net.toml` + `weights.bpk`, per-slot belief state).
 
-use super::geometry::{CELL_FEATURES, CellGeometry, cell_geometry};
+use super::geometry::{CELL_FEATURES, CellGeometry, IN_VIEW, TENT, cell_geometry};
 use crate::error::{Error, Result};
 use burn::module::Module;
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::pool::AvgPool2dConfig;
 use burn::prelude::*;
-use burn::tensor::activation::relu;
+use burn::tensor::activation::{relu, sigmoid};
 use mujoban_learn::nn::input::images;
 use mujoban_learn::nn::{
     CellAttention, CellAttentionConfig, ConvLstmCell, ConvLstmConfig, ConvLstmState, ResNet, ResNetConfig,
 };
-use mujoban_levels::CHANNELS;
+use mujoban_levels::{CHANNELS, Channel};
 use mujoban_sim::config::ARENA_SIZE;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -63,6 +63,16 @@ pub struct PerceptionNetConfig {
     /// The belief reads a frame every this many control steps (default 4: 5 frames per
     /// simulated second), in training and in the deployed module alike.
     pub frame_skip: u32,
+    /// Hidden channels of the evidence map's per-cell MLP (default 32; 0: no evidence map).
+    /// The evidence map is a running, gated average of per-frame logits for the cells in view
+    /// (see [`PerceptionModel::step`]), added to the classifier's output.
+    pub evidence_hidden: usize,
+    /// The walker layer's logits start from this times the walker tent (default 20; 0:
+    /// none). The tent is 1 on the cell centre nearest the pose and falls to 0 at the
+    /// neighbouring centres, so the largest is the cell the pose rounds to; the classifier
+    /// learns the rest (a walker standing on a box keeps its last cell). Adam at 1e-3 would
+    /// take thousands of steps to grow a weight this large.
+    pub walker_prior: f32,
 }
 
 impl Default for PerceptionNetConfig {
@@ -77,6 +87,8 @@ impl Default for PerceptionNetConfig {
             kernel: 3,
             head_hidden: 32,
             frame_skip: 4,
+            evidence_hidden: 32,
+            walker_prior: 20.0,
         }
     }
 }
@@ -129,20 +141,85 @@ impl PerceptionNetConfig {
         .init(device)
         .map_err(learn)?;
         let seen = self.encoder().feature_channels() + 3 + CELL_FEATURES;
-        let hidden = Conv2dConfig::new([self.belief + seen, self.head_hidden], [1, 1]).init(device);
+        let evidence = (self.evidence_hidden > 0).then(|| Evidence {
+            hidden: Conv2dConfig::new([seen, self.evidence_hidden], [1, 1]).init(device),
+            out: Conv2dConfig::new([self.evidence_hidden, 2 * CHANNELS], [1, 1]).init(device),
+        });
+        let head_in = self.belief + seen + self.memory_channels();
+        let hidden = Conv2dConfig::new([head_in, self.head_hidden], [1, 1]).init(device);
         let head = Conv2dConfig::new([self.head_hidden, CHANNELS], [1, 1]).init(device);
         Ok(PerceptionModel {
             encoder,
             attention,
             belief,
+            evidence,
             hidden,
             head,
+            walker_prior: self.walker_prior,
         })
     }
 
-    /// Floats in one slot's belief state (cell then hidden maps).
+    /// Channels of the evidence map's state (logits and confidence per layer; 0 without it).
+    fn memory_channels(&self) -> usize {
+        if self.evidence_hidden > 0 { 2 * CHANNELS } else { 0 }
+    }
+
+    /// Floats in one slot's belief state (the ConvLSTM's cell then hidden maps, then the
+    /// evidence map's logits and confidence).
     pub fn state_len(&self) -> usize {
-        2 * self.belief * CELLS
+        (2 * self.belief + self.memory_channels()) * CELLS
+    }
+
+    /// The zero belief of `b` slots (an episode's start).
+    pub fn zero_state(&self, b: usize, device: &Device) -> PerceptionState {
+        let n = ARENA_SIZE;
+        PerceptionState {
+            lstm: ConvLstmState::zeros(b, self.belief, [n, n], device),
+            memory: (self.evidence_hidden > 0).then(|| Tensor::zeros([b, 2 * CHANNELS, n, n], device)),
+        }
+    }
+}
+
+/// The per-cell MLP that reads what a frame shows of each cell (two 1x1 convolutions): per
+/// layer, a logit and a gate logit.
+#[derive(Module, Debug)]
+pub struct Evidence {
+    hidden: Conv2d,
+    out: Conv2d,
+}
+
+/// Perception's recurrent state for a batch: the ConvLSTM belief and, when the network has
+/// one, the evidence map (`[B, 2 CHANNELS, 10, 10]`: per layer the running logit, then the
+/// confidence, the share of gate mass it has collected).
+#[derive(Clone, Debug)]
+pub struct PerceptionState {
+    /// The ConvLSTM's state.
+    pub lstm: ConvLstmState,
+    /// The evidence map.
+    pub memory: Option<Tensor<4>>,
+}
+
+impl PerceptionState {
+    /// The state cut from the autodiff graph (truncated back-propagation through time).
+    pub fn detach(self) -> PerceptionState {
+        PerceptionState {
+            lstm: ConvLstmState {
+                cell: self.lstm.cell.detach(),
+                hidden: self.lstm.hidden.detach(),
+            },
+            memory: self.memory.map(|m| m.detach()),
+        }
+    }
+
+    /// The state with each slot multiplied by `keep` (`[B, 1, 1, 1]`: 0 forgets a slot).
+    pub fn scale(self, keep: Tensor<4>) -> PerceptionState {
+        PerceptionState {
+            lstm: ConvLstmState {
+                cell: self.lstm.cell * keep.clone(),
+                hidden: self.lstm.hidden * keep.clone(),
+            },
+            memory: self.memory.map(|m| m * keep),
+        }
     }
 }
 
@@ -152,12 +229,22 @@ pub struct PerceptionModel {
     encoder: ResNet,
     attention: CellAttention,
     belief: ConvLstmCell,
+    evidence: Option<Evidence>,
     hidden: Conv2d,
     head: Conv2d,
+    walker_prior: f32,
 }
 
 impl PerceptionModel {
     /// One step of the belief for a batch of frames.
+    ///
+    /// With an evidence map, a per-cell MLP reads what this frame shows of each cell and gives
+    /// per layer a logit `e` and a gate `g = sigmoid(.) * in_view`; the map's logit moves to
+    /// `m + g (e - m)` and its confidence to `c + g (1 - c)` (an occupancy grid in log-odds,
+    /// with learned trust per view). Cells out of view keep what they had, so memory needs no
+    /// learning; the classifier reads the map beside the ConvLSTM and adds its own output to
+    /// the map's logits. The walker layer's logits get [`PerceptionNetConfig::walker_prior`]
+    /// times the walker tent.
     ///
     /// # Shapes
     /// - `images`: `[B, 3, 64, 64]`; `geometry`: of the frames' poses (see [`geometry`](super::geometry))
@@ -167,13 +254,13 @@ impl PerceptionModel {
         &self,
         images: Tensor<4>,
         geometry: CellGeometry,
-        state: ConvLstmState,
-    ) -> (Tensor<4>, ConvLstmState) {
+        state: PerceptionState,
+    ) -> (Tensor<4>, PerceptionState) {
         // The ResNet's map, and beside it the image's mean colour over each map position's
         // patch: walls, floor, pads and boxes differ in colour, which a fresh network's
         // features do not yet tell apart.
         let features = self.encoder.features(images.clone());
-        let [_, _, fh, fw] = features.dims();
+        let [b, _, fh, fw] = features.dims();
         let colour = AvgPool2dConfig::new([IMAGE_SIZE / fh, IMAGE_SIZE / fw])
             .with_strides([IMAGE_SIZE / fh, IMAGE_SIZE / fw])
             .init()
@@ -182,17 +269,52 @@ impl PerceptionModel {
         let (per_cell, _) =
             self.attention
                 .forward_with_prior(features, geometry.relative, Some(geometry.prior));
+        let n = ARENA_SIZE;
+        let in_view = geometry
+            .features
+            .clone()
+            .slice([0..b, IN_VIEW..IN_VIEW + 1, 0..n, 0..n]);
+        let tent = geometry
+            .features
+            .clone()
+            .slice([0..b, TENT..TENT + 1, 0..n, 0..n]);
         let seen = Tensor::cat(vec![per_cell, geometry.features], 1);
-        let next = self.belief.forward(seen.clone(), state);
-        // The classifier reads the belief and, as a skip past it, this frame's attended
-        // features: a cell in view is classified from what is seen now, the belief carries
-        // the rest.
-        let per_cell = relu(
-            self.hidden
-                .forward(Tensor::cat(vec![next.hidden.clone(), seen], 1)),
-        );
-        let logits = self.head.forward(per_cell);
-        (logits, next)
+        let lstm = self.belief.forward(seen.clone(), state.lstm);
+        let memory = match (&self.evidence, state.memory) {
+            (Some(ev), Some(m)) => {
+                let out = ev.out.forward(relu(ev.hidden.forward(seen.clone())));
+                let c = CHANNELS;
+                let e = out.clone().slice([0..b, 0..c, 0..n, 0..n]);
+                let gate = sigmoid(out.slice([0..b, c..2 * c, 0..n, 0..n])) * in_view;
+                let logit = m.clone().slice([0..b, 0..c, 0..n, 0..n]);
+                let conf = m.slice([0..b, c..2 * c, 0..n, 0..n]);
+                let logit = logit.clone() + gate.clone() * (e - logit);
+                let conf = conf.clone() + gate * conf.neg().add_scalar(1.0);
+                Some(Tensor::cat(vec![logit, conf], 1))
+            }
+            _ => None,
+        };
+        // The classifier reads the belief, the evidence map and, as a skip past both, this
+        // frame's attended features: a cell in view is classified from what is seen now, the
+        // belief and the map carry the rest.
+        let mut head_in = vec![lstm.hidden.clone(), seen];
+        head_in.extend(memory.clone());
+        let mut logits = self
+            .head
+            .forward(relu(self.hidden.forward(Tensor::cat(head_in, 1))));
+        if let Some(m) = &memory {
+            logits = logits + m.clone().slice([0..b, 0..CHANNELS, 0..n, 0..n]);
+        }
+        if self.walker_prior != 0.0 {
+            let mut gain = [0.0f32; CHANNELS];
+            gain[Channel::Player.index()] = self.walker_prior;
+            let gain = Tensor::<4>::from_data(
+                TensorData::new(gain.to_vec(), [1, CHANNELS, 1, 1]),
+                &logits.device(),
+            );
+            logits = logits + tent * gain;
+        }
+        (logits, PerceptionState { lstm, memory })
     }
 }
 
@@ -225,31 +347,53 @@ pub(crate) fn init_model(
 }
 
 /// The belief state tensors of `states` (each [`PerceptionNetConfig::state_len`] long).
-pub(crate) fn state_tensor(states: &[&[f32]], belief: usize, device: &Device) -> ConvLstmState {
+pub(crate) fn state_tensor(
+    states: &[&[f32]],
+    config: &PerceptionNetConfig,
+    device: &Device,
+) -> PerceptionState {
     let b = states.len();
-    let half = belief * CELLS;
-    let (mut c, mut h) = (Vec::with_capacity(b * half), Vec::with_capacity(b * half));
+    let half = config.belief * CELLS;
+    let mem = config.memory_channels() * CELLS;
+    let (mut c, mut h, mut m) = (
+        Vec::with_capacity(b * half),
+        Vec::with_capacity(b * half),
+        Vec::with_capacity(b * mem),
+    );
     for s in states {
         c.extend_from_slice(&s[..half]);
         h.extend_from_slice(&s[half..2 * half]);
+        m.extend_from_slice(&s[2 * half..2 * half + mem]);
     }
-    let shape = [b, belief, ARENA_SIZE, ARENA_SIZE];
-    ConvLstmState {
-        cell: Tensor::from_data(TensorData::new(c, shape), device),
-        hidden: Tensor::from_data(TensorData::new(h, shape), device),
+    let shape = [b, config.belief, ARENA_SIZE, ARENA_SIZE];
+    PerceptionState {
+        lstm: ConvLstmState {
+            cell: Tensor::from_data(TensorData::new(c, shape), device),
+            hidden: Tensor::from_data(TensorData::new(h, shape), device),
+        },
+        memory: (mem > 0).then(|| {
+            Tensor::from_data(
+                TensorData::new(m, [b, config.memory_channels(), ARENA_SIZE, ARENA_SIZE]),
+                device,
+            )
+        }),
     }
 }
 
-/// The per-slot states in `state`, cell then hidden.
-pub(crate) fn slot_states(state: ConvLstmState) -> Vec<Vec<f32>> {
-    let [b, ..] = state.cell.dims();
-    let c = state.cell.into_data().try_to_vec::<f32>().expect("float state");
-    let h = state.hidden.into_data().try_to_vec::<f32>().expect("float state");
+/// The per-slot states in `state`: the ConvLSTM's cell, its hidden map, then the evidence map.
+pub(crate) fn slot_states(state: PerceptionState) -> Vec<Vec<f32>> {
+    let [b, ..] = state.lstm.cell.dims();
+    let floats = |t: Tensor<4>| t.into_data().try_to_vec::<f32>().expect("float state");
+    let c = floats(state.lstm.cell);
+    let h = floats(state.lstm.hidden);
+    let m = state.memory.map(floats).unwrap_or_default();
     let half = c.len() / b.max(1);
+    let mem = m.len() / b.max(1);
     (0..b)
         .map(|i| {
             let mut s = c[i * half..(i + 1) * half].to_vec();
             s.extend_from_slice(&h[i * half..(i + 1) * half]);
+            s.extend_from_slice(&m[i * mem..(i + 1) * mem]);
             s
         })
         .collect()
@@ -335,7 +479,7 @@ impl PerceptionNet {
             )));
         }
         let refs: Vec<&[f32]> = states.iter().map(|s| s.as_slice()).collect();
-        let state = state_tensor(&refs, self.config.belief, &self.device);
+        let state = state_tensor(&refs, &self.config, &self.device);
         let x = images(images_u8, b, IMAGE_SIZE, IMAGE_SIZE, &self.device)?;
         let geometry = self.config.geometry(poses, images_u8, &self.device);
         let (logits, next) = self.model.step(x, geometry, state);
@@ -385,7 +529,7 @@ mod tests {
             let device = Device::flex().autodiff();
             let model = config.init(&device).unwrap();
             let poses = [[0.2, -0.4, 0.3], [1.0, 1.0, 2.5]];
-            let mut state = ConvLstmState::zeros(2, config.belief, [ARENA_SIZE, ARENA_SIZE], &device);
+            let mut state = config.zero_state(2, &device);
             let mut loss = None;
             for _ in 0..2 {
                 let images =
@@ -403,6 +547,58 @@ mod tests {
             (model, grads)
         });
         assert!(missing.is_empty(), "no gradient for {missing:?}");
+    }
+
+    #[test]
+    fn the_evidence_map_keeps_cells_out_of_view_and_moves_cells_in_view() {
+        let config = PerceptionNetConfig {
+            channels: vec![4, 8],
+            attention_hidden: vec![4],
+            belief: 4,
+            head_hidden: 4,
+            evidence_hidden: 4,
+            ..PerceptionNetConfig::default()
+        };
+        let device = Device::flex();
+        let model = init_model(&config, &device, 3).unwrap();
+        let n = ARENA_SIZE;
+        // A remembered map: logit 2 and confidence 0.5 everywhere.
+        let mut state = config.zero_state(1, &device);
+        let memory: Vec<f32> = (0..2 * CHANNELS * CELLS)
+            .map(|i| if i < CHANNELS * CELLS { 2.0 } else { 0.5 })
+            .collect();
+        state.memory = Some(Tensor::from_data(
+            TensorData::new(memory, [1, 2 * CHANNELS, n, n]),
+            &device,
+        ));
+        let c = mujoban_sim::world::cell_centre(5, 5, n, n);
+        let bytes: Vec<u8> = (0..IMAGE_BYTES).map(|i| (i * 31 % 256) as u8).collect();
+        let geometry = config.geometry(&[[c.x, c.y, 0.0]], &bytes, &device);
+        let in_view = geometry.features.clone().into_data().to_vec::<f32>().unwrap()
+            [IN_VIEW * CELLS..(IN_VIEW + 1) * CELLS]
+            .to_vec();
+        let image = images(&bytes, 1, IMAGE_SIZE, IMAGE_SIZE, &device).unwrap();
+        let (_, next) = model.step(image, geometry, state);
+        let m = next.memory.unwrap().into_data().to_vec::<f32>().unwrap();
+        let (mut kept, mut moved) = (0, 0);
+        for cell in 0..CELLS {
+            for ch in 0..CHANNELS {
+                let logit = m[ch * CELLS + cell];
+                let conf = m[(CHANNELS + ch) * CELLS + cell];
+                if in_view[cell] == 0.0 {
+                    assert_eq!((logit, conf), (2.0, 0.5), "cell {cell} layer {ch} is out of view");
+                    kept += 1;
+                } else {
+                    assert!(
+                        conf > 0.5 && conf < 1.0,
+                        "cell {cell} layer {ch}: confidence {conf}"
+                    );
+                    assert_ne!(logit, 2.0);
+                    moved += 1;
+                }
+            }
+        }
+        assert!(kept > 0 && moved > 0, "{kept} kept, {moved} moved");
     }
 
     #[test]

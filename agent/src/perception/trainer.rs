@@ -22,8 +22,8 @@
 use super::config::PerceptionTrainConfig;
 use super::geometry::IN_VIEW;
 use super::net::{
-    CELLS, IMAGE_BYTES, IMAGE_SIZE, PerceptionModel, PerceptionNet, PerceptionNetConfig, decode_logits,
-    init_model,
+    CELLS, IMAGE_BYTES, IMAGE_SIZE, PerceptionModel, PerceptionNet, PerceptionNetConfig, PerceptionState,
+    decode_logits, init_model,
 };
 use crate::controller::Controller;
 use crate::error::{Error, Result};
@@ -35,7 +35,7 @@ use burn::prelude::*;
 use burn::tensor::activation::{log_softmax, relu};
 use mujoban_learn::env::train_seed;
 use mujoban_learn::nn::input::images;
-use mujoban_learn::nn::{ConvLstmState, standard_normal};
+use mujoban_learn::nn::standard_normal;
 use mujoban_learn::rng::{RngState, SeededRng};
 use mujoban_learn::run::{
     CheckpointReader, CheckpointWriter, Metric, MetricsLine, MetricsWriter, Progress, RunDir, StopFlag,
@@ -156,7 +156,7 @@ pub struct PerceptionTrainer {
     rng: SeededRng,
     env: InstructionEnv<PixelVecEnv>,
     slots: Vec<Slot>,
-    belief: Option<ConvLstmState>,
+    belief: Option<PerceptionState>,
     counters: PerceptionCounters,
     window: Window,
     run: Option<RunDir>,
@@ -424,12 +424,10 @@ impl PerceptionTrainer {
         let b = self.slots.len();
         let t = self.config.chunk;
         let d = &self.device;
-        let belief = self.net_config.belief;
-        let n = mujoban_sim::config::ARENA_SIZE;
         let mut state = self
             .belief
             .take()
-            .unwrap_or_else(|| ConvLstmState::zeros(b, belief, [n, n], d));
+            .unwrap_or_else(|| self.net_config.zero_state(b, d));
         // Layers scored by independent binary cross-entropies (wall, target, box); the player
         // layer is one classifier over all cells.
         let mut bce_weight = vec![1.0f32; CHANNELS];
@@ -438,6 +436,12 @@ impl PerceptionTrainer {
         // Positives weigh `positive_weight` in the rare layers (targets, boxes), 1 for walls.
         let mut positive = vec![self.config.positive_weight; CHANNELS];
         positive[Channel::Wall.index()] = 1.0;
+        // The loss reads the logits shifted by ln(weight) in those layers (logit adjustment):
+        // a weighted cross-entropy is least where sigmoid(logit) = w p / (w p + 1 - p), so
+        // the unshifted logit is the calibrated one, ln(p / (1 - p)), and the estimate's
+        // threshold at 0 is the most-likely decision the accuracy targets ask for.
+        let shift: Vec<f32> = positive.iter().map(|w| w.ln()).collect();
+        let shift = Tensor::<3>::from_data(TensorData::new(shift, [1, CHANNELS, 1]), d);
         let positive = Tensor::<3>::from_data(TensorData::new(positive, [1, CHANNELS, 1]), d);
         let p = Channel::Player.index();
         let mut loss: Option<Tensor<1>> = None;
@@ -446,10 +450,7 @@ impl PerceptionTrainer {
             let rows = k * b..(k + 1) * b;
             let keep: Vec<f32> = chunk.starts[rows.clone()].iter().map(|s| 1.0 - s).collect();
             let keep = Tensor::<4>::from_data(TensorData::new(keep, [b, 1, 1, 1]), d);
-            state = ConvLstmState {
-                cell: state.cell * keep.clone(),
-                hidden: state.hidden * keep,
-            };
+            state = state.scale(keep);
             let frames = &chunk.images[k * b * IMAGE_BYTES..(k + 1) * b * IMAGE_BYTES];
             let x = images(frames, b, IMAGE_SIZE, IMAGE_SIZE, d)?;
             let geometry = self.net_config.geometry(&chunk.poses[rows.clone()], frames, d);
@@ -476,9 +477,10 @@ impl PerceptionTrainer {
             // Weighted binary cross-entropy, stably: target and box positives weigh `positive_weight`
             // (targets and boxes are 4% of cells), cells in view `view_weight` (unseen cells
             // can only come from the belief's memory, and early on not even from that).
-            let log1p = l.clone().abs().neg().exp().add_scalar(1.0).log();
-            let miss = relu(l.clone().neg()) + log1p.clone(); // -log sigmoid(l)
-            let false_alarm = relu(l.clone()) + log1p; // -log(1 - sigmoid(l))
+            let z = l.clone() + shift.clone();
+            let log1p = z.clone().abs().neg().exp().add_scalar(1.0).log();
+            let miss = relu(z.clone().neg()) + log1p.clone(); // -log sigmoid(z)
+            let false_alarm = relu(z) + log1p; // -log(1 - sigmoid(z))
             let c = &self.config;
             let bce = miss * y.clone() * positive.clone() + false_alarm * y.clone().neg().add_scalar(1.0);
             let cell_weight = in_view.mul_scalar(c.view_weight - 1.0).add_scalar(1.0);
@@ -509,10 +511,7 @@ impl PerceptionTrainer {
         let loss = loss.expect("chunk is positive").div_scalar(t as f32);
         let grads = GradientsParams::from_grads(loss.backward(), &self.model);
         self.model = self.opt.step(self.config.lr, self.model.clone(), grads);
-        self.belief = Some(ConvLstmState {
-            cell: state.cell.detach(),
-            hidden: state.hidden.detach(),
-        });
+        self.belief = Some(state.detach());
         self.window.loss += loss.into_data().try_to_vec::<f32>().expect("float loss")[0] as f64;
         self.window.learner += 1;
         self.counters.learner_steps += 1;
