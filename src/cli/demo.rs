@@ -13,8 +13,9 @@ use std::path::Path;
 use std::time::Instant;
 
 /// The all-learned agent's demo level: difficulty and seed (a training-side seed, bit 63
-/// clear; RESULTS.md has the agent's rates on evaluation seeds).
-const LEARNED_LEVEL: (Difficulty, u64) = (Difficulty::Easy, 3);
+/// clear). Chosen as one the shipped weights solve: of easy seeds 0 to 5 they solve 1 and 4
+/// (README; RESULTS.md has the agent's rates on evaluation seeds).
+const LEARNED_LEVEL: (Difficulty, u64) = (Difficulty::Easy, 1);
 /// The classical agent's demo level.
 const CLASSICAL_LEVEL: (Difficulty, u64) = (Difficulty::Medium, 3);
 /// Where the video goes.

@@ -140,14 +140,31 @@ fn an_episode_is_written_as_a_gif_with_both_views() {
 }
 
 #[test]
-fn the_demo_runs_on_defaults_and_writes_its_gif() {
+fn the_demo_plays_the_all_learned_agent_on_defaults_and_writes_its_gif() {
     let dir = temp_dir("demo");
     let out = mujoban(&[], &dir);
     let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("the all-learned agent (learned/learned/learned)"), "{text}");
+    // Whether the learned agent solves the level is a measurement (README), not asserted
+    // here; the summary line is there either way.
     assert!(text.contains("solved: return"), "{text}");
     let (frames, w, _) = gif_frames(&dir.join("out/demo.gif"));
-    assert_eq!(w, 320);
+    assert_eq!(w, 3 * 160, "first-person view, top-down view and perception's map");
     assert!(frames > 10);
+}
+
+#[test]
+fn the_classical_demo_solves_its_level() {
+    let dir = temp_dir("demo-classical");
+    let out = mujoban(&["--classical"], &dir);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("the classical agent"), "{text}");
+    assert!(text.contains("\nsolved: return"), "{text}");
+    let (frames, w, _) = gif_frames(&dir.join("out/demo.gif"));
+    assert_eq!(w, 2 * 160, "first-person and top-down views");
+    assert!(frames > 10);
+    let err = mujoban_fails(&["--classical", "levels", "show", "x"], &dir);
+    assert!(err.contains("--agent classical"), "{err}");
 }
 
 /// Runs `mujoban` expecting failure; returns stderr.
