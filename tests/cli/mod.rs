@@ -144,12 +144,19 @@ fn the_demo_plays_the_all_learned_agent_on_defaults_and_writes_its_gif() {
     let dir = temp_dir("demo");
     let out = mujoban(&[], &dir);
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("the all-learned agent (learned/learned/learned)"), "{text}");
+    assert!(
+        text.contains("the all-learned agent (learned/learned/learned)"),
+        "{text}"
+    );
     // Whether the learned agent solves the level is a measurement (README), not asserted
     // here; the summary line is there either way.
     assert!(text.contains("solved: return"), "{text}");
     let (frames, w, _) = gif_frames(&dir.join("out/demo.gif"));
-    assert_eq!(w, 3 * 160, "first-person view, top-down view and perception's map");
+    assert_eq!(
+        w,
+        3 * 160,
+        "first-person view, top-down view and perception's map"
+    );
     assert!(frames > 10);
 }
 

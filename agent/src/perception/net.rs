@@ -574,12 +574,12 @@ mod tests {
         let c = mujoban_sim::world::cell_centre(5, 5, n, n);
         let bytes: Vec<u8> = (0..IMAGE_BYTES).map(|i| (i * 31 % 256) as u8).collect();
         let geometry = config.geometry(&[[c.x, c.y, 0.0]], &bytes, &device);
-        let in_view = geometry.features.clone().into_data().to_vec::<f32>().unwrap()
+        let in_view = geometry.features.clone().into_data().try_to_vec::<f32>().unwrap()
             [IN_VIEW * CELLS..(IN_VIEW + 1) * CELLS]
             .to_vec();
         let image = images(&bytes, 1, IMAGE_SIZE, IMAGE_SIZE, &device).unwrap();
         let (_, next) = model.step(image, geometry, state);
-        let m = next.memory.unwrap().into_data().to_vec::<f32>().unwrap();
+        let m = next.memory.unwrap().into_data().try_to_vec::<f32>().unwrap();
         let (mut kept, mut moved) = (0, 0);
         for cell in 0..CELLS {
             for ch in 0..CHANNELS {
