@@ -71,12 +71,13 @@ impl OraclePlanner {
         self.stuck = solution.is_none();
         self.plan = solution.unwrap_or_default().into();
         self.seating = false;
-        if self.plan.is_empty() && is_solved(grid, state) {
-            if let Some((plan, seating)) = self.reseat(grid, state, obs) {
-                self.reseats += 1;
-                self.plan = plan.into();
-                self.seating = seating;
-            }
+        if self.plan.is_empty()
+            && is_solved(grid, state)
+            && let Some((plan, seating)) = self.reseat(grid, state, obs)
+        {
+            self.reseats += 1;
+            self.plan = plan.into();
+            self.seating = seating;
         }
     }
 
@@ -154,12 +155,13 @@ fn walk(grid: &Grid, state: &State, goal: usize) -> Option<Vec<Direction>> {
             return Some(path);
         }
         for dir in Direction::ALL {
-            if let Some(next) = grid.neighbour(c, dir) {
-                if !seen[next] && free(next) {
-                    seen[next] = true;
-                    came[next] = Some((c, dir));
-                    queue.push_back(next);
-                }
+            if let Some(next) = grid.neighbour(c, dir)
+                && !seen[next]
+                && free(next)
+            {
+                seen[next] = true;
+                came[next] = Some((c, dir));
+                queue.push_back(next);
             }
         }
     }

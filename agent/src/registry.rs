@@ -204,8 +204,7 @@ mod tests {
             .to_string();
         assert!(e.contains("mujoban train planner --preset cpu"), "{e}");
         let e = LearnedController::load(&empty)
-            .err()
-            .expect("no weights there")
+            .expect_err("no weights there")
             .to_string();
         assert!(e.contains("mujoban train controller --preset cpu"), "{e}");
         let e = Perception::load(&empty)

@@ -202,8 +202,8 @@ fn shown(perception: Option<Perception>) -> Vec<Vec<u8>> {
         ..EvalConfig::default()
     };
     evaluate(&mut agent, &config, &|| {}).unwrap();
-    let states = seen.lock().unwrap().clone();
-    states
+
+    seen.lock().unwrap().clone()
 }
 
 #[test]
@@ -217,7 +217,7 @@ fn an_agent_with_perception_plans_on_the_estimate_not_the_true_state() {
     assert!(
         truth
             .iter()
-            .all(|s| s.len() == CELLS * CHANNELS && s.iter().any(|&x| x == 1)),
+            .all(|s| s.len() == CELLS * CHANNELS && s.contains(&1)),
         "without perception the planner sees the true state"
     );
     let net = PerceptionNet::init(tiny_net(), 5).unwrap();

@@ -108,7 +108,9 @@ impl ControllerDaggerConfig {
         if !(0.0..=1.0).contains(&self.solver_share) {
             return bad("solver_share", "must be in [0, 1]");
         }
-        if !(self.lr > 0.0 && self.lr.is_finite()) || !(self.samples_per_insert > 0.0) {
+        // (Written so that NaN fails too.)
+        let positive = self.lr > 0.0 && self.lr.is_finite() && self.samples_per_insert > 0.0;
+        if !positive {
             return bad("lr / samples_per_insert", "must be positive");
         }
         if self.dataset_capacity / self.envs < 4 * self.window {

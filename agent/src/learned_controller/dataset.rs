@@ -290,10 +290,10 @@ mod tests {
             features: f,
             state: s,
             action: [v as f32, -(v as f32)],
-            act: v % 2 == 0,
-            label: v % 3 == 0,
+            act: v.is_multiple_of(2),
+            label: v.is_multiple_of(3),
             weight: 1.0 + v as f32,
-            start: v % 4 == 0,
+            start: v.is_multiple_of(4),
         }
     }
 
@@ -318,8 +318,8 @@ mod tests {
             assert_eq!(w.features[FEATURES], first + 1.0, "consecutive rows");
             assert_eq!(w.states, vec![first; 4], "state before the first row");
             assert_eq!(w.actions[..2], [first, -first]);
-            assert_eq!(w.act[0], (first as u8 % 2 == 0) as u8 as f32);
-            assert_eq!(w.starts[1], ((first as u8 + 1) % 4 == 0) as u8 as f32);
+            assert_eq!(w.act[0], (first as u8).is_multiple_of(2) as u8 as f32);
+            assert_eq!(w.starts[1], (first as u8 + 1).is_multiple_of(4) as u8 as f32);
         }
         let mut bytes = Vec::new();
         d.save(&mut bytes).unwrap();

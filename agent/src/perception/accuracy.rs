@@ -19,6 +19,9 @@ use mujoban_sim::{EnvConfig, LevelSource, TimeLimit, VecEnv};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
+/// A comparison waiting to be committed: estimate, truth, and the cells seen by then.
+type Pending = (Vec<u8>, Vec<u8>, [bool; CELLS]);
+
 /// The control step at which the headline accuracy is taken.
 pub const MEASURE_STEP: u32 = 100;
 
@@ -144,7 +147,7 @@ pub fn perception_accuracy(
         let mut seen: Vec<[bool; CELLS]> = vec![[false; CELLS]; slots];
         // The latest comparison per slot (and the cells seen by then), committed at step 100
         // or at the episode's end.
-        let mut latest: Vec<Option<(Vec<u8>, Vec<u8>, [bool; CELLS])>> = vec![None; slots];
+        let mut latest: Vec<Option<Pending>> = vec![None; slots];
         let mut failure: Option<Error> = None;
         let mut observer = |o: &Observed<'_>| -> std::result::Result<(), crate::eval::ObserverError> {
             if let Err(e) = perception.observe(o.batch) {

@@ -111,7 +111,8 @@ impl PerceptionNetConfig {
         self.encoder()
             .validate()
             .map_err(|e| Error::Config(format!("net: {e}")))?;
-        if self.belief == 0 || self.head_hidden == 0 || self.kernel % 2 == 0 || self.frame_skip == 0 {
+        if self.belief == 0 || self.head_hidden == 0 || self.kernel.is_multiple_of(2) || self.frame_skip == 0
+        {
             return Err(Error::Config(format!(
                 "net: belief {}, head_hidden {} and frame_skip {} must be positive and kernel {} odd",
                 self.belief, self.head_hidden, self.frame_skip, self.kernel

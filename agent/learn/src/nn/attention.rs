@@ -47,7 +47,7 @@ impl CellAttentionConfig {
 
     /// Validates the config and builds the processor on `device`.
     pub fn init(&self, device: &Device) -> Result<CellAttention> {
-        if self.grid.contains(&0) || self.hidden.contains(&0) || self.kernel % 2 == 0 {
+        if self.grid.contains(&0) || self.hidden.contains(&0) || self.kernel.is_multiple_of(2) {
             return Err(Error::Config {
                 field: "attention",
                 value: format!(
@@ -141,8 +141,8 @@ impl CellAttention {
     }
 }
 
-/// The coordinate in `[-1, 1]` of position `i` of `n` along a feature-map axis: `2 i / (n - 1)
-/// - 1` (0 for a single position). The attention CNN's pixel coordinates, and where a
+/// The coordinate in `[-1, 1]` of position `i` of `n` along a feature-map axis:
+/// `2 i / (n - 1) - 1` (0 for a single position). The attention CNN's pixel coordinates, and where a
 /// geometric prior must place a point to agree with them.
 pub fn pixel_axis(n: usize, i: usize) -> f32 {
     if n > 1 {

@@ -324,7 +324,7 @@ impl DaggerTrainer {
         let mut t = DaggerTrainer {
             dataset: Dataset::new(h * w * CHANNELS, config.dataset_capacity)?,
             teacher: Teacher::new(config.teacher_nodes),
-            rng: SeededRng::new(config.seed ^ 0xda66_e5),
+            rng: SeededRng::new(config.seed ^ 0x00da_66e5),
             solvers: Vec::new(),
             envs: vec![placeholder; config.envs],
             counters: DaggerCounters::default(),
