@@ -11,13 +11,17 @@ use std::path::{Path, PathBuf};
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 5] = [
+pub const PRESETS: [(&str, &str); 6] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
     (
         "controller-cpu",
         include_str!("../../presets/controller-cpu.toml"),
+    ),
+    (
+        "controller-cpu-stage2",
+        include_str!("../../presets/controller-cpu-stage2.toml"),
     ),
     (
         "perception-cpu",
@@ -244,6 +248,23 @@ mod tests {
             ct.task.net,
             mujoban_agent::learned_controller::ControllerNetConfig::default(),
             "the preset's network is the default shape (the acting bench's)"
+        );
+        assert_eq!(ct.task.dagger.init, None);
+        let RunConfig::Controller(stage2) = load_config(
+            Some(&preset_name("controller", Some("cpu-stage2")).unwrap()),
+            None,
+        )
+        .unwrap() else {
+            panic!("the controller's second stage is a controller run");
+        };
+        assert_eq!(
+            stage2.task.net, ct.task.net,
+            "the second stage continues the first's network"
+        );
+        assert_eq!(
+            stage2.task.dagger.init.as_deref(),
+            Some(Path::new("../runs/controller/model")),
+            "it starts from the first stage's model folder, where the README's command puts it"
         );
         let RunConfig::Perception(pc) =
             load_config(Some(&preset_name("perception", None).unwrap()), None).unwrap()

@@ -1,6 +1,7 @@
-//! The learned controller: its DAgger run resumes exactly at a segment boundary, its model
-//! folder round-trips, stepping slots one at a time equals stepping them together, and the
-//! agent built on it drives the pixel world through the completion predictor.
+//! The learned controller: its DAgger run resumes exactly at a segment boundary and a second
+//! stage starts from a model folder's weights, its model folder round-trips, stepping slots
+//! one at a time equals stepping them together, and the agent built on it drives the pixel
+//! world through the completion predictor.
 
 use mujoban_agent::eval::{EvalConfig, evaluate};
 use mujoban_agent::learned_controller::dataset::Dataset;
@@ -124,6 +125,34 @@ fn dagger_resumed_at_a_segment_boundary_equals_the_uninterrupted_run() {
     let d: &Dataset = second.dataset();
     assert!(d == whole.dataset(), "same dataset");
     assert!(whole_dir.join("model").join("weights.bpk").exists());
+
+    // A second stage starts from a model folder's weights (not the seed's initialisation),
+    // and refuses a folder of another shape.
+    let stage2 = ControllerDaggerConfig {
+        seed: 8,
+        init: Some(whole_dir.join("model")),
+        ..tiny_dagger()
+    };
+    let continued = ControllerDagger::new(stage2.clone(), tiny_net(), None).unwrap();
+    assert_eq!(fingerprint(&continued.net()), fingerprint(&whole.net()));
+    let fresh = ControllerDagger::new(
+        ControllerDaggerConfig {
+            seed: 8,
+            ..tiny_dagger()
+        },
+        tiny_net(),
+        None,
+    )
+    .unwrap();
+    assert_ne!(fingerprint(&fresh.net()), fingerprint(&whole.net()));
+    let wider = ControllerNetConfig {
+        lstm_hidden: 12,
+        ..tiny_net()
+    };
+    let e = ControllerDagger::new(stage2, wider, None)
+        .err()
+        .expect("a shape mismatch");
+    assert!(e.to_string().contains("another shape"), "{e}");
 }
 
 #[test]

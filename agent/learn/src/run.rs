@@ -14,6 +14,7 @@
 mod atomic;
 mod checkpoint;
 mod folder;
+mod log;
 mod metrics;
 mod model_folder;
 mod plot;
@@ -23,7 +24,8 @@ mod schedule;
 pub use atomic::write_atomic;
 pub use checkpoint::{CheckpointReader, CheckpointWriter};
 pub use folder::RunDir;
-pub use metrics::{Metric, MetricsLine, MetricsWriter, read_metrics};
+pub use log::RunLog;
+pub use metrics::{LineMark, Metric, MetricsLine, MetricsWriter, read_metrics};
 pub use model_folder::{NET_FILE, WEIGHTS_FILE, has_weights, load_config, load_weights, save_model};
 pub use plot::plot;
 pub use progress::Progress;

@@ -3,6 +3,7 @@
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
 
 /// Settings of the controller's DAgger run; every field has a default.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -53,6 +54,11 @@ pub struct ControllerDaggerConfig {
     pub keep_checkpoints: usize,
     /// Show a progress bar (default true).
     pub progress: bool,
+    /// A model folder (`net.toml` + `weights.bpk`, e.g. an earlier run's `model/`) whose
+    /// weights start the run instead of a fresh initialisation; its `net.toml` must equal the
+    /// run's `[task.net]` (default none). The optimiser, the dataset and the counters start
+    /// fresh: this continues training a network, not a run (that is `--resume`).
+    pub init: Option<PathBuf>,
 }
 
 impl Default for ControllerDaggerConfig {
@@ -78,6 +84,7 @@ impl Default for ControllerDaggerConfig {
             segment_steps: 20_000,
             keep_checkpoints: 1,
             progress: true,
+            init: None,
         }
     }
 }

@@ -44,16 +44,13 @@ use mujoban_learn::env::train_seed;
 use mujoban_learn::nn::input::{images, matrix};
 use mujoban_learn::nn::standard_normal;
 use mujoban_learn::rng::{RngState, SeededRng};
-use mujoban_learn::run::{
-    CheckpointReader, CheckpointWriter, Metric, MetricsLine, MetricsWriter, Progress, RunDir, StopFlag,
-};
+use mujoban_learn::run::{CheckpointWriter, LineMark, Metric, MetricsLine, RunDir, RunLog, StopFlag};
 use mujoban_levels::Action;
 use mujoban_render::{PixelConfig, PixelVecEnv};
 use mujoban_sim::instruction::{CompletionSource, Instruction, InstructionConfig, InstructionEnv};
 use mujoban_sim::{BatchEnv, EnvConfig, VecEnv};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
-use std::time::Instant;
 
 /// Counters of a run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -81,9 +78,8 @@ struct Window {
     loss_action: f64,
     loss_completion: f64,
     learner: u64,
-    env_steps_at: u64,
-    learner_steps_at: u64,
-    wall_at: f64,
+    #[serde(flatten)]
+    mark: LineMark,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -126,11 +122,7 @@ pub struct ControllerDagger {
     slots: Vec<Slot>,
     counters: ControllerCounters,
     window: Window,
-    run: Option<RunDir>,
-    metrics: Option<MetricsWriter>,
-    progress: Option<Progress>,
-    session: Instant,
-    wall_before: f64,
+    log: RunLog,
 }
 
 impl ControllerDagger {
@@ -142,16 +134,19 @@ impl ControllerDagger {
     ) -> Result<ControllerDagger> {
         config.validate()?;
         net_config.validate()?;
-        if let Some(r) = &run
-            && CheckpointReader::latest(r)?.is_some()
-        {
-            return Err(Error::Config(format!(
-                "{} already has checkpoints; resume it instead",
-                r.root().display()
-            )));
-        }
+        let log = RunLog::start(run, config.env_steps, config.progress)?;
         let device = Device::flex().autodiff();
-        let model = init_model(&net_config, &device, config.seed)?;
+        let mut model = init_model(&net_config, &device, config.seed)?;
+        if let Some(dir) = &config.init {
+            let saved: ControllerNetConfig = mujoban_learn::run::load_config(dir)?;
+            if saved != net_config {
+                return Err(Error::Model(format!(
+                    "dagger.init: {} holds a network of another shape than [task.net]",
+                    dir.display()
+                )));
+            }
+            model = mujoban_learn::run::load_weights(dir, model)?;
+        }
         let vec = VecEnv::new(EnvConfig::default(), config.envs)?;
         let pixels = PixelVecEnv::new(vec, &PixelConfig::default())?;
         if pixels.batch().egocentric_bytes() != 4 * IMAGE_BYTES {
@@ -184,19 +179,12 @@ impl ControllerDagger {
             slots,
             counters: ControllerCounters::default(),
             window: Window::default(),
-            metrics: match &run {
-                Some(r) => Some(MetricsWriter::open(&r.metrics(), Some(0))?),
-                None => None,
-            },
-            progress: config.progress.then(|| Progress::new(config.env_steps, 0)),
-            session: Instant::now(),
-            wall_before: 0.0,
+            log,
             opt: AdamConfig::new().init(),
             model,
             device,
             net_config,
             config,
-            run,
         };
         t.new_segment()?;
         Ok(t)
@@ -208,9 +196,7 @@ impl ControllerDagger {
         net_config: ControllerNetConfig,
         run: RunDir,
     ) -> Result<ControllerDagger> {
-        let r = CheckpointReader::latest(&run)?.ok_or_else(|| {
-            Error::Config(format!("{}: no checkpoint to resume from", run.root().display()))
-        })?;
+        let r = RunLog::latest_checkpoint(&run)?;
         let mut t = ControllerDagger::new(config, net_config, None)?;
         t.model = r.module("controller", t.model.clone())?;
         t.opt = r.optimizer("controller_opt", AdamConfig::new().init())?;
@@ -223,13 +209,7 @@ impl ControllerDagger {
         t.counters = saved.counters;
         t.window = saved.window;
         t.rng = SeededRng::from_state(saved.rng);
-        t.wall_before = t.counters.wall_s;
-        t.metrics = Some(MetricsWriter::open(&run.metrics(), Some(r.step()))?);
-        t.progress = t
-            .config
-            .progress
-            .then(|| Progress::new(t.config.env_steps, t.counters.env_steps));
-        t.run = Some(run);
+        t.log.resume(run, &r, t.counters.wall_s, t.counters.env_steps)?;
         t.new_segment()?;
         Ok(t)
     }
@@ -253,7 +233,7 @@ impl ControllerDagger {
     }
 
     fn wall(&self) -> f64 {
-        self.wall_before + self.session.elapsed().as_secs_f64()
+        self.log.wall()
     }
 
     fn next_seed(&mut self) -> u64 {
@@ -283,18 +263,16 @@ impl ControllerDagger {
             let segment = self.counters.env_steps / self.config.segment_steps;
             self.turn()?;
             if self.counters.env_steps / self.config.segment_steps > segment {
-                if self.run.is_some() {
+                if self.log.run().is_some() {
                     self.checkpoint()?;
                 }
                 self.new_segment()?;
             }
         }
-        if self.run.is_some() && !self.counters.env_steps.is_multiple_of(self.config.segment_steps) {
+        if self.log.run().is_some() && !self.counters.env_steps.is_multiple_of(self.config.segment_steps) {
             self.checkpoint()?;
         }
-        if let Some(p) = &self.progress {
-            p.finish();
-        }
+        self.log.finish();
         Ok(self.counters())
     }
 
@@ -470,16 +448,13 @@ impl ControllerDagger {
         }
         self.env.step(&actions)?;
         self.counters.env_steps += b as u64;
-        if let Some(p) = &self.progress {
-            p.update(
-                self.counters.env_steps,
-                format!(
-                    "{} rows, {} learner steps",
-                    self.dataset.inserted(),
-                    self.counters.learner_steps
-                ),
-            );
-        }
+        self.log.progress(self.counters.env_steps, || {
+            format!(
+                "{} rows, {} learner steps",
+                self.dataset.inserted(),
+                self.counters.learner_steps
+            )
+        });
         Ok(())
     }
 
@@ -589,12 +564,12 @@ impl ControllerDagger {
     fn log(&mut self) -> Result<()> {
         let wall = self.wall();
         let w = &mut self.window;
-        let mut line = MetricsLine {
-            learner_steps: self.counters.learner_steps,
-            env_steps: self.counters.env_steps,
-            wall_s: wall,
-            ..MetricsLine::default()
-        };
+        let mut line = MetricsLine::since(
+            &mut w.mark,
+            self.counters.env_steps,
+            self.counters.learner_steps,
+            wall,
+        );
         let v = &mut line.values;
         if w.student_issued > 0 {
             v.insert(
@@ -622,22 +597,17 @@ impl ControllerDagger {
             Metric::TeacherShare,
             self.config.teacher_share(self.counters.env_steps),
         );
-        line.insert_rates(w.env_steps_at, w.learner_steps_at, w.wall_at);
         *w = Window {
-            env_steps_at: self.counters.env_steps,
-            learner_steps_at: self.counters.learner_steps,
-            wall_at: wall,
+            mark: w.mark,
             ..Window::default()
         };
-        if let Some(m) = &mut self.metrics {
-            m.write(&line)?;
-        }
+        self.log.write(&line)?;
         Ok(())
     }
 
     /// Writes a checkpoint now and the current network to the run's `model/` folder.
     pub fn checkpoint(&mut self) -> Result<()> {
-        let Some(run) = &self.run else {
+        let Some(run) = self.log.run() else {
             return Err(Error::Config(
                 "controller dagger: no run folder to checkpoint into".into(),
             ));

@@ -37,16 +37,13 @@ use mujoban_learn::env::train_seed;
 use mujoban_learn::nn::input::images;
 use mujoban_learn::nn::standard_normal;
 use mujoban_learn::rng::{RngState, SeededRng};
-use mujoban_learn::run::{
-    CheckpointReader, CheckpointWriter, Metric, MetricsLine, MetricsWriter, Progress, RunDir, StopFlag,
-};
+use mujoban_learn::run::{CheckpointWriter, LineMark, Metric, MetricsLine, RunDir, RunLog, StopFlag};
 use mujoban_levels::{Action, CHANNELS, Channel};
 use mujoban_render::{PixelConfig, PixelVecEnv};
 use mujoban_sim::instruction::{CompletionSource, InstructionConfig, InstructionEnv};
 use mujoban_sim::{BatchEnv, EnvConfig, VecEnv};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
-use std::time::Instant;
 
 /// Walker actions of the scripted controller (roll, steer).
 const ACTIONS: usize = 2;
@@ -114,9 +111,8 @@ struct Window {
     loss: f64,
     learner: u64,
     accuracy: AccuracyCounts,
-    env_steps_at: u64,
-    learner_steps_at: u64,
-    wall_at: f64,
+    #[serde(flatten)]
+    mark: LineMark,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -159,11 +155,7 @@ pub struct PerceptionTrainer {
     belief: Option<PerceptionState>,
     counters: PerceptionCounters,
     window: Window,
-    run: Option<RunDir>,
-    metrics: Option<MetricsWriter>,
-    progress: Option<Progress>,
-    session: Instant,
-    wall_before: f64,
+    log: RunLog,
 }
 
 impl PerceptionTrainer {
@@ -175,14 +167,7 @@ impl PerceptionTrainer {
     ) -> Result<PerceptionTrainer> {
         config.validate()?;
         net_config.validate()?;
-        if let Some(r) = &run
-            && CheckpointReader::latest(r)?.is_some()
-        {
-            return Err(Error::Config(format!(
-                "{} already has checkpoints; resume it instead",
-                r.root().display()
-            )));
-        }
+        let log = RunLog::start(run, config.env_steps, config.progress)?;
         let device = Device::flex().autodiff();
         let model = init_model(&net_config, &device, config.seed)?;
         let vec = VecEnv::new(EnvConfig::default(), config.envs)?;
@@ -214,19 +199,12 @@ impl PerceptionTrainer {
             belief: None,
             counters: PerceptionCounters::default(),
             window: Window::default(),
-            metrics: match &run {
-                Some(r) => Some(MetricsWriter::open(&r.metrics(), Some(0))?),
-                None => None,
-            },
-            progress: config.progress.then(|| Progress::new(config.env_steps, 0)),
-            session: Instant::now(),
-            wall_before: 0.0,
+            log,
             opt: AdamConfig::new().init(),
             model,
             device,
             net_config,
             config,
-            run,
         };
         t.new_segment()?;
         Ok(t)
@@ -238,9 +216,7 @@ impl PerceptionTrainer {
         net_config: PerceptionNetConfig,
         run: RunDir,
     ) -> Result<PerceptionTrainer> {
-        let r = CheckpointReader::latest(&run)?.ok_or_else(|| {
-            Error::Config(format!("{}: no checkpoint to resume from", run.root().display()))
-        })?;
+        let r = RunLog::latest_checkpoint(&run)?;
         let mut t = PerceptionTrainer::new(config, net_config, None)?;
         t.model = r.module("perception", t.model.clone())?;
         t.opt = r.optimizer("perception_opt", AdamConfig::new().init())?;
@@ -248,13 +224,7 @@ impl PerceptionTrainer {
         t.counters = saved.counters;
         t.window = saved.window;
         t.rng = SeededRng::from_state(saved.rng);
-        t.wall_before = t.counters.wall_s;
-        t.metrics = Some(MetricsWriter::open(&run.metrics(), Some(r.step()))?);
-        t.progress = t
-            .config
-            .progress
-            .then(|| Progress::new(t.config.env_steps, t.counters.env_steps));
-        t.run = Some(run);
+        t.log.resume(run, &r, t.counters.wall_s, t.counters.env_steps)?;
         t.new_segment()?;
         Ok(t)
     }
@@ -273,7 +243,7 @@ impl PerceptionTrainer {
     }
 
     fn wall(&self) -> f64 {
-        self.wall_before + self.session.elapsed().as_secs_f64()
+        self.log.wall()
     }
 
     fn next_seed(&mut self) -> u64 {
@@ -311,18 +281,16 @@ impl PerceptionTrainer {
             self.learn(&chunk)?;
             at_boundary = self.counters.env_steps / self.config.segment_steps > segment;
             if at_boundary {
-                if self.run.is_some() {
+                if self.log.run().is_some() {
                     self.checkpoint()?;
                 }
                 self.new_segment()?;
             }
         }
-        if self.run.is_some() && self.counters.learner_steps > 0 && !at_boundary {
+        if self.log.run().is_some() && self.counters.learner_steps > 0 && !at_boundary {
             self.checkpoint()?;
         }
-        if let Some(p) = &self.progress {
-            p.finish();
-        }
+        self.log.finish();
         Ok(self.counters())
     }
 
@@ -407,15 +375,12 @@ impl PerceptionTrainer {
         }
         self.env.step(&actions)?;
         self.counters.env_steps += b as u64;
-        if let Some(p) = &self.progress {
-            p.update(
-                self.counters.env_steps,
-                format!(
-                    "{} frames, {} learner steps",
-                    self.counters.frames, self.counters.learner_steps
-                ),
-            );
-        }
+        self.log.progress(self.counters.env_steps, || {
+            format!(
+                "{} frames, {} learner steps",
+                self.counters.frames, self.counters.learner_steps
+            )
+        });
         Ok(())
     }
 
@@ -525,12 +490,12 @@ impl PerceptionTrainer {
     fn log(&mut self) -> Result<()> {
         let wall = self.wall();
         let w = &mut self.window;
-        let mut line = MetricsLine {
-            learner_steps: self.counters.learner_steps,
-            env_steps: self.counters.env_steps,
-            wall_s: wall,
-            ..MetricsLine::default()
-        };
+        let mut line = MetricsLine::since(
+            &mut w.mark,
+            self.counters.env_steps,
+            self.counters.learner_steps,
+            wall,
+        );
         let v = &mut line.values;
         if w.learner > 0 {
             v.insert(Metric::LossPerception, w.loss / w.learner as f64);
@@ -551,22 +516,17 @@ impl PerceptionTrainer {
         if let Some(x) = a.exact_rate() {
             v.insert(Metric::ExactState, x);
         }
-        line.insert_rates(w.env_steps_at, w.learner_steps_at, w.wall_at);
         *w = Window {
-            env_steps_at: self.counters.env_steps,
-            learner_steps_at: self.counters.learner_steps,
-            wall_at: wall,
+            mark: w.mark,
             ..Window::default()
         };
-        if let Some(m) = &mut self.metrics {
-            m.write(&line)?;
-        }
+        self.log.write(&line)?;
         Ok(())
     }
 
     /// Writes a checkpoint now and the current network to the run's `model/` folder.
     pub fn checkpoint(&mut self) -> Result<()> {
-        let Some(run) = &self.run else {
+        let Some(run) = self.log.run() else {
             return Err(Error::Config(
                 "perception: no run folder to checkpoint into".into(),
             ));

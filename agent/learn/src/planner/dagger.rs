@@ -25,8 +25,8 @@ use crate::nn::input::abstract_states;
 use crate::nn::{Drc, DrcConfig};
 use crate::rng::{RngState, SeededRng};
 use crate::run::{
-    CheckpointReader, CheckpointSchedule, CheckpointWriter, Metric, MetricsLine, MetricsWriter, Progress,
-    RunDir, StopFlag, TrainingLoop, drive,
+    CheckpointSchedule, CheckpointWriter, LineMark, Metric, MetricsLine, RunDir, RunLog, StopFlag,
+    TrainingLoop, drive,
 };
 use crate::train::nets::seeded_init;
 use burn::module::Module;
@@ -39,7 +39,6 @@ use mujoban_levels::{Action, Difficulty, Level, SokobanEnv, SokobanEnvConfig};
 use rand::Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::time::Instant;
 
 /// Settings of the DAgger stage; every field has a default.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -197,9 +196,8 @@ struct Window {
     loss: f64,
     agreement: f64,
     learner: u64,
-    env_steps_at: u64,
-    learner_steps_at: u64,
-    wall_at: f64,
+    #[serde(flatten)]
+    mark: LineMark,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -270,12 +268,8 @@ pub struct DaggerTrainer {
     solvers: Vec<Solver>,
     counters: DaggerCounters,
     window: Window,
-    run: Option<RunDir>,
-    metrics: Option<MetricsWriter>,
+    log: RunLog,
     schedule: CheckpointSchedule,
-    progress: Option<Progress>,
-    session: Instant,
-    wall_before: f64,
 }
 
 impl DaggerTrainer {
@@ -293,14 +287,7 @@ impl DaggerTrainer {
                 reason: "the planner reads the 4-channel abstract state and emits the 5 actions",
             });
         }
-        if let Some(r) = &run
-            && CheckpointReader::latest(r)?.is_some()
-        {
-            return Err(Error::Checkpoint {
-                what: r.root().display().to_string(),
-                reason: "this run already has checkpoints; resume it instead".into(),
-            });
-        }
+        let log = RunLog::start(run, config.env_steps, config.progress)?;
         let device = Device::flex().autodiff();
         let model = seeded_init(
             &device,
@@ -329,20 +316,13 @@ impl DaggerTrainer {
             envs: vec![placeholder; config.envs],
             counters: DaggerCounters::default(),
             window: Window::default(),
-            metrics: match &run {
-                Some(r) => Some(MetricsWriter::open(&r.metrics(), Some(0))?),
-                None => None,
-            },
+            log,
             schedule: CheckpointSchedule::every_minutes(config.checkpoint_minutes),
-            progress: config.progress.then(|| Progress::new(config.env_steps, 0)),
-            session: Instant::now(),
-            wall_before: 0.0,
             opt: AdamConfig::new().init(),
             model,
             device,
             net_config,
             config,
-            run,
         };
         for slot in 0..t.envs.len() {
             t.reset_slot(slot)?;
@@ -353,10 +333,7 @@ impl DaggerTrainer {
 
     /// Continues the run saved in `run` from its latest checkpoint.
     pub fn resume(config: DaggerConfig, net_config: DrcConfig, run: RunDir) -> Result<DaggerTrainer> {
-        let r = CheckpointReader::latest(&run)?.ok_or_else(|| Error::Checkpoint {
-            what: run.root().display().to_string(),
-            reason: "no checkpoint to resume from".into(),
-        })?;
+        let r = RunLog::latest_checkpoint(&run)?;
         let mut t = DaggerTrainer::new(config, net_config, None)?;
         t.model = r.module("planner", t.model.clone())?;
         t.opt = r.optimizer("planner_opt", AdamConfig::new().init())?;
@@ -380,13 +357,7 @@ impl DaggerTrainer {
         t.counters = saved.counters;
         t.window = saved.window;
         t.rng = SeededRng::from_state(saved.rng);
-        t.wall_before = t.counters.wall_s;
-        t.metrics = Some(MetricsWriter::open(&run.metrics(), Some(r.step()))?);
-        t.progress = t
-            .config
-            .progress
-            .then(|| Progress::new(t.config.env_steps, t.counters.env_steps));
-        t.run = Some(run);
+        t.log.resume(run, &r, t.counters.wall_s, t.counters.env_steps)?;
         Ok(t)
     }
 
@@ -404,7 +375,7 @@ impl DaggerTrainer {
     }
 
     fn wall(&self) -> f64 {
-        self.wall_before + self.session.elapsed().as_secs_f64()
+        self.log.wall()
     }
 
     /// Puts `level` in `slot` at `steps` steps taken.
@@ -435,9 +406,7 @@ impl DaggerTrainer {
     /// checkpoints).
     pub fn run(&mut self, until: u64, stop: &StopFlag) -> Result<DaggerCounters> {
         drive(self, until.min(self.config.env_steps), stop)?;
-        if let Some(p) = &self.progress {
-            p.finish();
-        }
+        self.log.finish();
         Ok(self.counters())
     }
 
@@ -506,16 +475,13 @@ impl DaggerTrainer {
                 self.reset_slot(slot)?;
             }
         }
-        if let Some(p) = &self.progress {
-            p.update(
-                self.counters.env_steps,
-                format!(
-                    "{} labels, {} learner steps",
-                    self.dataset.inserted(),
-                    self.counters.learner_steps
-                ),
-            );
-        }
+        self.log.progress(self.counters.env_steps, || {
+            format!(
+                "{} labels, {} learner steps",
+                self.dataset.inserted(),
+                self.counters.learner_steps
+            )
+        });
         Ok(())
     }
 
@@ -571,12 +537,12 @@ impl DaggerTrainer {
     fn log(&mut self, eval: Option<GreedyEval>) -> Result<()> {
         let wall = self.wall();
         let w = &mut self.window;
-        let mut line = MetricsLine {
-            learner_steps: self.counters.learner_steps,
-            env_steps: self.counters.env_steps,
-            wall_s: wall,
-            ..MetricsLine::default()
-        };
+        let mut line = MetricsLine::since(
+            &mut w.mark,
+            self.counters.env_steps,
+            self.counters.learner_steps,
+            wall,
+        );
         let v = &mut line.values;
         if w.episodes > 0 {
             let e = w.episodes as f64;
@@ -596,22 +562,17 @@ impl DaggerTrainer {
             Metric::TeacherShare,
             self.config.teacher_share(self.counters.env_steps),
         );
-        line.insert_rates(w.env_steps_at, w.learner_steps_at, w.wall_at);
         *w = Window {
-            env_steps_at: self.counters.env_steps,
-            learner_steps_at: self.counters.learner_steps,
-            wall_at: wall,
+            mark: w.mark,
             ..Window::default()
         };
-        if let Some(m) = &mut self.metrics {
-            m.write(&line)?;
-        }
+        self.log.write(&line)?;
         Ok(())
     }
 
     /// Writes a checkpoint now (needs a run folder).
     pub fn checkpoint(&mut self) -> Result<()> {
-        let Some(run) = &self.run else {
+        let Some(run) = self.log.run() else {
             return Err(Error::Checkpoint {
                 what: "dagger".into(),
                 reason: "no run folder".into(),
@@ -651,7 +612,7 @@ impl TrainingLoop for DaggerTrainer {
     }
 
     fn has_run(&self) -> bool {
-        self.run.is_some()
+        self.log.run().is_some()
     }
 
     fn schedule(&mut self) -> &mut CheckpointSchedule {

@@ -184,19 +184,44 @@ pub struct MetricsLine {
     pub values: BTreeMap<Metric, f64>,
 }
 
+/// Where a metrics window began: the counters and the wall clock of the previous line. Kept
+/// in a trainer's checkpointed window (flattened, as `env_steps_at`, `learner_steps_at` and
+/// `wall_at`), so rates continue across a resume.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LineMark {
+    /// Env steps at the previous line.
+    pub env_steps_at: u64,
+    /// Learner steps at the previous line.
+    pub learner_steps_at: u64,
+    /// Wall seconds at the previous line.
+    pub wall_at: f64,
+}
+
 impl MetricsLine {
-    /// Adds env and learner steps per second since a previous line's counters
-    /// (`env_steps`, `learner_steps`, `wall_s` then); nothing when no time has passed.
-    pub fn insert_rates(&mut self, env_steps: u64, learner_steps: u64, wall_s: f64) {
-        let dt = self.wall_s - wall_s;
+    /// A line at these counters with the env and learner steps per second since `mark`
+    /// (none when no time has passed); `mark` moves to this line.
+    pub fn since(mark: &mut LineMark, env_steps: u64, learner_steps: u64, wall_s: f64) -> MetricsLine {
+        let mut line = MetricsLine {
+            learner_steps,
+            env_steps,
+            wall_s,
+            ..MetricsLine::default()
+        };
+        let dt = wall_s - mark.wall_at;
         if dt > 0.0 {
-            let v = &mut self.values;
-            v.insert(Metric::EnvStepsPerS, (self.env_steps - env_steps) as f64 / dt);
+            let v = &mut line.values;
+            v.insert(Metric::EnvStepsPerS, (env_steps - mark.env_steps_at) as f64 / dt);
             v.insert(
                 Metric::LearnerStepsPerS,
-                (self.learner_steps - learner_steps) as f64 / dt,
+                (learner_steps - mark.learner_steps_at) as f64 / dt,
             );
         }
+        *mark = LineMark {
+            env_steps_at: env_steps,
+            learner_steps_at: learner_steps,
+            wall_at: wall_s,
+        };
+        line
     }
 }
 
@@ -344,5 +369,24 @@ mod tests {
             read_metrics(&path).is_err(),
             "names outside the fixed set are refused"
         );
+    }
+
+    #[test]
+    fn rates_are_taken_since_the_mark_which_then_moves() {
+        let mut mark = LineMark::default();
+        let first = MetricsLine::since(&mut mark, 400, 10, 2.0);
+        assert_eq!(first.values[&Metric::EnvStepsPerS], 200.0);
+        assert_eq!(first.values[&Metric::LearnerStepsPerS], 5.0);
+        assert_eq!(
+            (mark.env_steps_at, mark.learner_steps_at, mark.wall_at),
+            (400, 10, 2.0)
+        );
+        let second = MetricsLine::since(&mut mark, 1_000, 40, 4.0);
+        assert_eq!(second.values[&Metric::EnvStepsPerS], 300.0);
+        assert_eq!(second.values[&Metric::LearnerStepsPerS], 15.0);
+        let instant = MetricsLine::since(&mut mark, 1_000, 40, 4.0);
+        assert!(instant.values.is_empty(), "no rates when no time has passed");
+        let json = serde_json::to_value(mark).unwrap();
+        assert_eq!(json["wall_at"], 4.0, "the checkpointed names stay");
     }
 }

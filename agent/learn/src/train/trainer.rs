@@ -14,12 +14,11 @@ use crate::error::{Error, Result};
 use crate::replay::{NStepAdder, TransitionBatch, TransitionReplay, TransitionSpec};
 use crate::rng::{RngState, SeededRng};
 use crate::run::{
-    CheckpointReader, CheckpointSchedule, CheckpointWriter, Metric, MetricsLine, MetricsWriter, Progress,
-    RunDir, StopFlag, TrainingLoop, drive,
+    CheckpointSchedule, CheckpointWriter, LineMark, Metric, MetricsLine, RunDir, RunLog, StopFlag,
+    TrainingLoop, drive,
 };
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
-use std::time::Instant;
 
 /// How far a run has come.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -43,9 +42,8 @@ struct Window {
     successes: f64,
     sums: Vec<f64>,
     counts: Vec<u64>,
-    env_steps_at: u64,
-    learner_steps_at: u64,
-    wall_at: f64,
+    #[serde(flatten)]
+    mark: LineMark,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -72,12 +70,8 @@ pub struct Trainer<E: VecTask, L: Learner> {
     episode_length: Vec<u64>,
     counters: Counters,
     window: Window,
-    run: Option<RunDir>,
-    metrics: Option<MetricsWriter>,
+    log: RunLog,
     schedule: CheckpointSchedule,
-    progress: Option<Progress>,
-    session: Instant,
-    wall_before: f64,
 }
 
 impl<E: VecTask, L: Learner> Trainer<E, L> {
@@ -86,14 +80,7 @@ impl<E: VecTask, L: Learner> Trainer<E, L> {
     /// ([`RunDir::save_config`]), and a folder that already has a checkpoint is refused.
     pub fn new(config: TrainConfig, mut env: E, learner: L, run: Option<RunDir>) -> Result<Self> {
         config.validate(env.batch())?;
-        if let Some(r) = &run
-            && CheckpointReader::latest(r)?.is_some()
-        {
-            return Err(Error::Checkpoint {
-                what: r.root().display().to_string(),
-                reason: "this run already has checkpoints; resume it instead".into(),
-            });
-        }
+        let log = RunLog::start(run, config.env_steps, config.progress)?;
         let spec = env.spec();
         let b = env.batch();
         let tspec = TransitionSpec {
@@ -110,10 +97,6 @@ impl<E: VecTask, L: Learner> Trainer<E, L> {
         let slots: Vec<usize> = (0..b).collect();
         let seeds: Vec<u64> = (0..b as u64).map(|i| train_seed(config.seed, i)).collect();
         env.reset(&slots, &seeds, &mut obs)?;
-        let metrics = match &run {
-            Some(r) => Some(MetricsWriter::open(&r.metrics(), Some(0))?),
-            None => None,
-        };
         let window = Window {
             sums: vec![0.0; Metric::ALL.len()],
             counts: vec![0; Metric::ALL.len()],
@@ -133,16 +116,12 @@ impl<E: VecTask, L: Learner> Trainer<E, L> {
             },
             window,
             schedule: CheckpointSchedule::every_minutes(config.checkpoint_minutes),
-            progress: config.progress.then(|| Progress::new(config.env_steps, 0)),
-            session: Instant::now(),
-            wall_before: 0.0,
+            log,
             config,
             env,
             learner,
             replay,
             obs,
-            run,
-            metrics,
         })
     }
 
@@ -152,10 +131,7 @@ impl<E: VecTask, L: Learner> Trainer<E, L> {
     /// dropped. An env that cannot snapshot restarts every slot with fresh episodes (the run
     /// then is no longer bit-identical to an uninterrupted one).
     pub fn resume(config: TrainConfig, env: E, learner: L, run: RunDir) -> Result<Self> {
-        let r = CheckpointReader::latest(&run)?.ok_or_else(|| Error::Checkpoint {
-            what: run.root().display().to_string(),
-            reason: "no checkpoint to resume from".into(),
-        })?;
+        let r = RunLog::latest_checkpoint(&run)?;
         let mut t = Trainer::new(config, env, learner, None)?;
         t.learner.load(&r)?;
         t.policy = t.learner.snapshot().load(&r, "actor_policy")?;
@@ -182,13 +158,7 @@ impl<E: VecTask, L: Learner> Trainer<E, L> {
             t.adder = NStepAdder::new(t.config.n_step, t.config.discount, b);
         }
         t.rng = SeededRng::from_state(actor.rng);
-        t.wall_before = t.counters.wall_s;
-        t.metrics = Some(MetricsWriter::open(&run.metrics(), Some(r.step()))?);
-        t.progress = t
-            .config
-            .progress
-            .then(|| Progress::new(t.config.env_steps, t.counters.env_steps));
-        t.run = Some(run);
+        t.log.resume(run, &r, t.counters.wall_s, t.counters.env_steps)?;
         Ok(t)
     }
 
@@ -202,15 +172,13 @@ impl<E: VecTask, L: Learner> Trainer<E, L> {
         } else {
             drive(self, until, stop)?;
         }
-        if let Some(p) = &self.progress {
-            p.finish();
-        }
+        self.log.finish();
         self.counters.wall_s = self.wall();
         Ok(self.counters)
     }
 
     fn wall(&self) -> f64 {
-        self.wall_before + self.session.elapsed().as_secs_f64()
+        self.log.wall()
     }
 
     /// A learner step when the rate limiter lets the learner sample, else an actor step.
@@ -268,13 +236,13 @@ impl<E: VecTask, L: Learner> Trainer<E, L> {
     fn run_threaded(&mut self, until: u64, stop: &StopFlag) -> Result<()> {
         while self.counters.env_steps < until {
             if stop.is_raised() {
-                if self.run.is_some() {
+                if self.log.run().is_some() {
                     self.checkpoint()?;
                 }
                 break;
             }
             self.segment(until, stop)?;
-            if self.run.is_some() && self.counters.env_steps < until && !stop.is_raised() {
+            if self.log.run().is_some() && self.counters.env_steps < until && !stop.is_raised() {
                 self.checkpoint()?;
             }
         }
@@ -315,7 +283,7 @@ impl<E: VecTask, L: Learner> Trainer<E, L> {
                 if outcome.is_err()
                     || self.counters.env_steps >= until
                     || stop.is_raised()
-                    || (self.run.is_some() && self.schedule.due())
+                    || (self.log.run().is_some() && self.schedule.due())
                 {
                     break;
                 }
@@ -402,12 +370,12 @@ impl<E: VecTask, L: Learner> Trainer<E, L> {
     fn log(&mut self) -> Result<()> {
         let wall = self.wall();
         let w = &mut self.window;
-        let mut line = MetricsLine {
-            learner_steps: self.counters.learner_steps,
-            env_steps: self.counters.env_steps,
-            wall_s: wall,
-            ..MetricsLine::default()
-        };
+        let mut line = MetricsLine::since(
+            &mut w.mark,
+            self.counters.env_steps,
+            self.counters.learner_steps,
+            wall,
+        );
         if w.episodes > 0 {
             let n = w.episodes as f64;
             line.values.insert(Metric::EpisodeReturn, w.returns / n);
@@ -419,32 +387,25 @@ impl<E: VecTask, L: Learner> Trainer<E, L> {
                 line.values.insert(*m, w.sums[k] / w.counts[k] as f64);
             }
         }
-        line.insert_rates(w.env_steps_at, w.learner_steps_at, w.wall_at);
         *w = Window {
             sums: vec![0.0; Metric::ALL.len()],
             counts: vec![0; Metric::ALL.len()],
-            env_steps_at: self.counters.env_steps,
-            learner_steps_at: self.counters.learner_steps,
-            wall_at: wall,
+            mark: w.mark,
             ..Window::default()
         };
-        if let Some(p) = &self.progress {
-            let ret = line
-                .values
+        self.log.progress(self.counters.env_steps, || {
+            line.values
                 .get(&Metric::EpisodeReturn)
                 .map(|r| format!("return {r:.2}"))
-                .unwrap_or_default();
-            p.update(self.counters.env_steps, ret);
-        }
-        if let Some(m) = &mut self.metrics {
-            m.write(&line)?;
-        }
+                .unwrap_or_default()
+        });
+        self.log.write(&line)?;
         Ok(())
     }
 
     /// Writes a checkpoint now (also what a raised [`StopFlag`] does); returns its folder.
     pub fn checkpoint(&mut self) -> Result<PathBuf> {
-        let run = self.run.as_ref().ok_or_else(|| Error::Checkpoint {
+        let run = self.log.run().ok_or_else(|| Error::Checkpoint {
             what: "trainer".into(),
             reason: "a run without a run folder cannot checkpoint".into(),
         })?;
@@ -506,7 +467,7 @@ impl<E: VecTask, L: Learner> TrainingLoop for Trainer<E, L> {
     }
 
     fn has_run(&self) -> bool {
-        self.run.is_some()
+        self.log.run().is_some()
     }
 
     fn schedule(&mut self) -> &mut CheckpointSchedule {
