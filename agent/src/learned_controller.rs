@@ -11,7 +11,7 @@ pub mod net;
 pub mod task;
 
 pub use config::ControllerDaggerConfig;
-pub use controller::LearnedController;
+pub use controller::{LearnedController, RETRY_NOISE};
 pub use dagger::{ControllerCounters, ControllerDagger};
 pub use net::{ControllerNet, ControllerNetConfig};
 pub use task::{ControllerReport, ControllerRunConfig, train_controller};

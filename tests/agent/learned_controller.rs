@@ -1,21 +1,26 @@
 //! The learned controller: its DAgger run resumes exactly at a segment boundary and a second
 //! stage starts from a model folder's weights, its model folder round-trips, stepping slots
-//! one at a time equals stepping them together, and the agent built on it drives the pixel
-//! world through the completion predictor.
+//! one at a time equals stepping them together, the agent built on it drives the pixel
+//! world through the completion predictor, and it adds noise only to retries after a timeout.
 
+use mujoban_agent::Controller;
 use mujoban_agent::eval::{EvalConfig, evaluate};
 use mujoban_agent::learned_controller::dataset::Dataset;
 use mujoban_agent::learned_controller::inputs::{FEATURES, IMAGE_BYTES};
 use mujoban_agent::learned_controller::net::SlotState;
 use mujoban_agent::learned_controller::{
     ControllerDagger, ControllerDaggerConfig, ControllerNet, ControllerNetConfig, LearnedController,
+    RETRY_NOISE,
 };
 use mujoban_agent::{Agent, OraclePlanner};
 use mujoban_learn::nn::ResNetConfig;
 use mujoban_learn::run::{RunDir, StopFlag};
 use mujoban_levels::Difficulty;
-use mujoban_sim::TimeLimit;
-use mujoban_sim::instruction::CompletionSource;
+use mujoban_render::{PixelConfig, PixelVecEnv};
+use mujoban_sim::instruction::{
+    CompletionSource, INSTRUCTION_TIME_LIMIT, Instruction, InstructionConfig, InstructionEnv,
+};
+use mujoban_sim::{EnvConfig, LevelSource, TimeLimit, VecEnv};
 
 fn scratch(name: &str) -> std::path::PathBuf {
     crate::scratch(&format!("ctrl-{name}"))
@@ -235,4 +240,66 @@ fn the_learned_controller_agent_runs_episodes_through_its_completion_predictor()
         "{issued} {completed} {timed_out}"
     );
     assert!(premature <= completed && missed <= timed_out);
+}
+
+#[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
+fn a_retry_after_a_timeout_acts_with_noise_and_other_instructions_with_the_mean() {
+    let vec = VecEnv::new(
+        EnvConfig {
+            level: LevelSource::Generated {
+                difficulty: Difficulty::Easy,
+            },
+            ..EnvConfig::default()
+        },
+        1,
+    )
+    .unwrap();
+    let mut env = InstructionEnv::new(
+        PixelVecEnv::new(vec, &PixelConfig::default()).unwrap(),
+        InstructionConfig::default(),
+    );
+    env.reset_with_seeds(&[3]).unwrap();
+    let (batch, instructions) = env.parts();
+    instructions.issue(0, Instruction::North, &batch.slot(0));
+    let goal = *instructions.goal(0).unwrap();
+    let obs = env.batch().slot(0);
+    let mut c = LearnedController::new(ControllerNet::init(tiny_net(), 6).unwrap());
+    // The same observation every step: what differs is only the controller's own history.
+    let first_action = |c: &mut LearnedController| {
+        c.begin(&goal, &obs);
+        let mut a = [0.0f32; 2];
+        c.act(&goal, &obs, &mut a);
+        a
+    };
+    let mean = first_action(&mut c);
+    let mut a = [0.0f32; 2];
+    for _ in 1..10 {
+        c.act(&goal, &obs, &mut a);
+    }
+    assert_eq!(
+        first_action(&mut c),
+        mean,
+        "after an instruction shorter than the limit: the mean"
+    );
+    for _ in 1..INSTRUCTION_TIME_LIMIT {
+        c.act(&goal, &obs, &mut a);
+    }
+    let retry = first_action(&mut c);
+    let shift = (retry[0] - mean[0]).abs().max((retry[1] - mean[1]).abs());
+    assert!(
+        shift > 1e-4 && shift < 6.0 * RETRY_NOISE,
+        "after a timeout: the mean plus noise of {RETRY_NOISE}: {mean:?} -> {retry:?}"
+    );
+    for _ in 1..5 {
+        c.act(&goal, &obs, &mut a);
+    }
+    assert_eq!(
+        first_action(&mut c),
+        mean,
+        "the retry did not time out: the mean again"
+    );
 }

@@ -8,16 +8,27 @@ use crate::controller::Controller;
 use crate::error::Result;
 use crate::modular::{Factory, ModularAgent};
 use crate::planner::Planner;
+use mujoban_learn::nn::standard_normal;
+use mujoban_learn::rng::SeededRng;
 use mujoban_sim::ObsView;
 use mujoban_sim::instruction::CompletionSource;
-use mujoban_sim::instruction::Goal;
+use mujoban_sim::instruction::{Goal, INSTRUCTION_TIME_LIMIT};
 use std::path::Path;
+
+/// Standard deviation of the Gaussian noise on the mean action during an instruction that
+/// follows a timed-out one: the exploration noise the student acted with in training (the
+/// DAgger runs' `explore_std`). The LSTM state restarts at every instruction and the mean
+/// action is a function of the observation, so a retry from the state where the last attempt
+/// stalled would otherwise repeat it step for step.
+pub const RETRY_NOISE: f32 = 0.1;
 
 /// The learned controller and completion predictor of one slot.
 ///
 /// Per step it runs the network once: [`Controller::predict_completion`] computes the step's
 /// outputs and [`Controller::act`] uses them unless the instruction ended in between (then it
 /// runs again from a fresh state with the new instruction), exactly as the DAgger run acted.
+/// It acts with the mean action, plus [`RETRY_NOISE`] during an instruction that follows a
+/// timed-out one (the noise is drawn from a fixed seed, so evaluations repeat).
 #[derive(Clone, Debug)]
 pub struct LearnedController {
     net: ControllerNet,
@@ -28,6 +39,8 @@ pub struct LearnedController {
     pending: Option<StepOutput>,
     image: Vec<u8>,
     features: Vec<f32>,
+    retrying: bool,
+    rng: SeededRng,
 }
 
 impl LearnedController {
@@ -42,6 +55,8 @@ impl LearnedController {
             pending: None,
             image: vec![0; IMAGE_BYTES],
             features: vec![0.0; FEATURES],
+            retrying: false,
+            rng: SeededRng::new(0x7e7_2a11),
         }
     }
 
@@ -82,6 +97,7 @@ impl LearnedController {
 
 impl Controller for LearnedController {
     fn begin(&mut self, _goal: &Goal, _obs: &ObsView) {
+        self.retrying = !self.completed && self.steps >= INSTRUCTION_TIME_LIMIT;
         self.state.fill(0.0);
         self.steps = 0;
         self.previous_completion = std::mem::take(&mut self.completed);
@@ -97,6 +113,11 @@ impl Controller for LearnedController {
             }
         };
         action[..2].copy_from_slice(&out.mean);
+        if self.retrying {
+            for (a, n) in action[..2].iter_mut().zip(standard_normal(2, &mut self.rng)) {
+                *a = (*a + RETRY_NOISE * n).clamp(-1.0, 1.0);
+            }
+        }
         self.steps += 1;
     }
 

@@ -1,11 +1,14 @@
-//! Prints one episode of the classical agent, one line per instruction issued (or every step
+//! Prints one episode of the oracle planner with a controller (the scripted one by default, or
+//! the learned one of `models/controller`), one line per instruction issued (or every step
 //! with `V=1`): pose, goal, box poses, rewards. A debugging aid for controller work.
 //!
-//! `cargo run --release -p mujoban-agent --example trace_classical -- DIFFICULTY EPISODE [MAX_STEPS]`
-//! (EPISODE is the index of the evaluation episode, as in `mujoban eval`).
+//! `cargo run --release -p mujoban-agent --example trace_agent -- DIFFICULTY EPISODE [MAX_STEPS] [scripted|learned]`
+//! (EPISODE is the index of the evaluation episode, as in `mujoban eval`; the learned
+//! controller runs in one slot here, so an episode can end otherwise than in a 16-slot
+//! evaluation).
 
-use mujoban_agent::classical_agent;
-use mujoban_agent::eval::{EvalConfig, Observed, ObserverError, eval_seed, run_episodes};
+use mujoban_agent::eval::{EvalConfig, Observed, ObserverError, eval_seed, run_episodes_with_needs};
+use mujoban_agent::{AgentSpec, ControllerKind, build_agent};
 use mujoban_levels::Difficulty;
 use mujoban_sim::{EnvConfig, LevelSource, TimeLimit, VecEnv};
 
@@ -18,6 +21,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .unwrap_or(Difficulty::Medium);
     let episode: usize = args.get(2).map(|s| s.parse()).transpose()?.unwrap_or(0);
     let max_steps: u32 = args.get(3).map(|s| s.parse()).transpose()?.unwrap_or(4800);
+    let controller: ControllerKind = args
+        .get(4)
+        .map(|s| s.parse())
+        .transpose()?
+        .unwrap_or(ControllerKind::Scripted);
     let verbose = std::env::var_os("V").is_some();
     let env = VecEnv::new(
         EnvConfig {
@@ -60,9 +68,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         Ok(())
     };
-    let records = run_episodes(
+    let mut agent = build_agent(AgentSpec {
+        controller,
+        ..AgentSpec::CLASSICAL
+    })?;
+    let records = run_episodes_with_needs(
         env,
-        &mut classical_agent(),
+        agent.as_mut(),
         &[seed],
         Some(difficulty),
         &|| {},
