@@ -142,7 +142,6 @@ pub fn perception_accuracy(
             ended_early: 0,
             at_step_by_view: ViewSplit::default(),
         };
-        let skip = net.config().frame_skip;
         // Per slot, the cells in view on some frame perception read this episode.
         let mut seen: Vec<[bool; CELLS]> = vec![[false; CELLS]; slots];
         // The latest comparison per slot (and the cells seen by then), committed at step 100
@@ -170,8 +169,7 @@ pub fn perception_accuracy(
                     latest[i] = None;
                     seen[i] = [false; CELLS];
                 }
-                // The frames perception reads (see `Perception::observe`).
-                if step.is_multiple_of(skip) {
+                if perception.read_frame(i) {
                     let view = cells_in_view(*o.batch.slot(i).pose);
                     for (s, v) in seen[i].iter_mut().zip(view) {
                         *s |= v;

@@ -12,6 +12,8 @@ struct SlotBelief {
     state: Vec<f32>,
     steps: u32,
     estimate: Vec<u8>,
+    /// Whether the last [`Perception::observe`] read a frame of this slot.
+    read: bool,
 }
 
 /// Learned perception for a batch of slots.
@@ -51,6 +53,7 @@ impl Perception {
                 state: self.net.initial_state(),
                 steps: 0,
                 estimate: vec![0; CELLS * CHANNELS],
+                read: false,
             });
         }
         self.slots.truncate(n);
@@ -67,7 +70,8 @@ impl Perception {
                 s.state.fill(0.0);
                 s.steps = 0;
             }
-            if !batch.is_last(i) && s.steps.is_multiple_of(skip) {
+            s.read = !batch.is_last(i) && s.steps.is_multiple_of(skip);
+            if s.read {
                 due.push(i);
             }
             s.steps += 1;
@@ -100,6 +104,11 @@ impl Perception {
     /// The network.
     pub fn net(&self) -> &PerceptionNet {
         &self.net
+    }
+
+    /// Whether the last [`Perception::observe`] read a frame of slot `slot`.
+    pub fn read_frame(&self, slot: usize) -> bool {
+        self.slots.get(slot).is_some_and(|s| s.read)
     }
 
     /// Slot `slot`'s current estimate of the abstract state (`levels`' encoding, 10x10), or

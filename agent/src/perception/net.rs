@@ -176,7 +176,8 @@ impl PerceptionNetConfig {
         let n = ARENA_SIZE;
         PerceptionState {
             lstm: ConvLstmState::zeros(b, self.belief, [n, n], device),
-            memory: (self.evidence_hidden > 0).then(|| Tensor::zeros([b, 2 * CHANNELS, n, n], device)),
+            memory: (self.memory_channels() > 0)
+                .then(|| Tensor::zeros([b, self.memory_channels(), n, n], device)),
         }
     }
 }
