@@ -11,10 +11,15 @@ use std::path::{Path, PathBuf};
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 6] = [
+pub const PRESETS: [(&str, &str); 8] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
+    (
+        "planner-cpu-mpo",
+        include_str!("../../presets/planner-cpu-mpo.toml"),
+    ),
+    ("planner-paper", include_str!("../../presets/planner-paper.toml")),
     (
         "controller-cpu",
         include_str!("../../presets/controller-cpu.toml"),
@@ -36,8 +41,8 @@ const MODULES: [&str; 3] = ["controller", "planner", "perception"];
 #[derive(clap::Args)]
 pub struct Args {
     /// A learned module (`planner`, `controller`, `perception`) with `--preset`, or a task
-    /// preset by its full name (`point-mass`, `sokoban-easy`, `planner-cpu`, `controller-cpu`,
-    /// `perception-cpu`).
+    /// preset by its full name (`point-mass`, `sokoban-easy`, `planner-cpu`, `planner-cpu-mpo`,
+    /// `planner-paper`, `controller-cpu`, `perception-cpu`).
     #[arg(required_unless_present_any = ["config", "resume"])]
     target: Option<String>,
     /// The module's preset (default `cpu`): `train planner --preset cpu` reads
@@ -237,6 +242,30 @@ mod tests {
         let pl = task(load_config(Some(&preset_name("planner", None).unwrap()), None).unwrap());
         assert!(matches!(pl.task, Task::Planner { .. }));
         assert_eq!(pl.eval_episodes, 1000);
+        let Task::Planner { net: cloned, .. } = &pl.task else {
+            unreachable!()
+        };
+        let mpo = task(load_config(Some(&preset_name("planner", Some("cpu-mpo")).unwrap()), None).unwrap());
+        let Task::PlannerMpo { net, env } = &mpo.task else {
+            panic!("the planner's fine-tuning is an MPO task");
+        };
+        assert_eq!(net, cloned, "the fine-tuning keeps the cloned network's shape");
+        assert_eq!(
+            env.init.as_deref(),
+            Some(Path::new("../runs/planner/model")),
+            "it starts from the cpu preset's model folder, where the README's command puts it"
+        );
+        assert!(mpo.train.learner.policy_delay > 0, "the critic learns first");
+        let paper = task(load_config(Some(&preset_name("planner", Some("paper")).unwrap()), None).unwrap());
+        let Task::PlannerMpo { net, env } = &paper.task else {
+            panic!("the paper's planner recipe is an MPO task");
+        };
+        assert_eq!(
+            *net,
+            mujoban_learn::nn::DrcConfig::new(3, 3),
+            "the paper's DRC(3, 3)"
+        );
+        assert_eq!(env.init, None, "from scratch");
         assert!(preset_name("point-mass", Some("cpu")).is_err());
         let RunConfig::Controller(ct) =
             load_config(Some(&preset_name("controller", None).unwrap()), None).unwrap()

@@ -49,6 +49,7 @@ fn point_mass_config(seed: u64, env_steps: u64) -> TrainConfig {
             grad_clip: 40.0,
             target_update_period: 25,
             batch_size: 128,
+            policy_delay: 0,
             init_std: 0.7,
             min_std: 1e-3,
             mpo: MpoConfig {

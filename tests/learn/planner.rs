@@ -163,3 +163,143 @@ fn model_folder_round_trips_and_batching_does_not_change_play() {
         .to_string();
     assert!(e.contains("does not fit"), "{e}");
 }
+
+/// Discrete MPO with DRC networks (the planner's MPO stage): a run started from a cloned
+/// planner's model folder begins as that planner (its "before" figure is the clone's, digit
+/// for digit), holds the policy still while only the critic learns (`policy_delay`), then
+/// moves it, and saves a model folder the planner loads; a folder of another shape is refused.
+#[test]
+fn planner_mpo_starts_from_the_clone_and_fine_tunes_it() {
+    use mujoban_learn::planner::PlannerMpoConfig;
+    use mujoban_learn::replay::RateLimiterConfig;
+    use mujoban_learn::task::{MODEL_DIR, Task, TaskConfig, train_task};
+    use mujoban_learn::train::{LearnerConfig, TrainConfig};
+
+    let mut t = DaggerTrainer::new(easy_config(6_000), tiny_net(), None).unwrap();
+    t.run(u64::MAX, &StopFlag::new()).unwrap();
+    let clone_dir = scratch("mpo-clone");
+    t.net().save(&clone_dir).unwrap();
+    let cloned = evaluate_greedy(&t.net(), Difficulty::Easy, 200, 30, Greedy::Any).unwrap();
+
+    let config = |policy_delay: u64, init: Option<std::path::PathBuf>| TaskConfig {
+        task: Task::PlannerMpo {
+            net: tiny_net(),
+            env: PlannerMpoConfig {
+                difficulty: Difficulty::Easy,
+                max_steps: 30,
+                batch: 16,
+                init,
+                ..PlannerMpoConfig::default()
+            },
+        },
+        train: TrainConfig {
+            seed: 4,
+            env_steps: 3_000,
+            n_step: 3,
+            discount: 0.95,
+            replay_capacity: 10_000,
+            limiter: RateLimiterConfig {
+                samples_per_insert: 2.0,
+                min_size_to_sample: 500,
+                error_buffer: 1_000.0,
+            },
+            log_every: 20,
+            checkpoint_minutes: 1e6,
+            progress: false,
+            learner: LearnerConfig {
+                batch_size: 32,
+                policy_delay,
+                ..LearnerConfig::default()
+            },
+            ..TrainConfig::default()
+        },
+        eval_episodes: 200,
+    };
+    let logits = |dir: &std::path::Path| {
+        let net = PlannerNet::load(dir).unwrap();
+        let levels: Vec<u8> = (0..8)
+            .flat_map(|i| {
+                let level = generate(Difficulty::Easy, 77 + i).unwrap();
+                let mut bytes = vec![0; level.grid().cells() * mujoban_levels::encoding::CHANNELS];
+                mujoban_levels::encoding::encode(level.grid(), level.state(), &mut bytes);
+                bytes
+            })
+            .collect();
+        net.logits(&levels, 8).unwrap()
+    };
+    let start = logits(&clone_dir);
+
+    // The critic alone: more delay than learner steps leaves the policy as cloned.
+    let held = RunDir::create(scratch("mpo-held")).unwrap();
+    let report = train_task(
+        &config(1_000_000, Some(clone_dir.clone())),
+        held.clone(),
+        false,
+        &StopFlag::new(),
+    )
+    .unwrap();
+    assert_eq!(
+        report.before.success_rate, cloned.solved,
+        "the run starts as the clone"
+    );
+    assert_eq!(report.before.mean_return, cloned.mean_return);
+    assert!(
+        report.counters.learner_steps > 50,
+        "{} learner steps",
+        report.counters.learner_steps
+    );
+    assert_eq!(
+        logits(&held.root().join(MODEL_DIR)),
+        start,
+        "policy_delay holds the policy"
+    );
+
+    // Then the policy learns too: it moves, and stays a working planner.
+    let moved = RunDir::create(scratch("mpo-moved")).unwrap();
+    let report = train_task(
+        &config(20, Some(clone_dir.clone())),
+        moved.clone(),
+        false,
+        &StopFlag::new(),
+    )
+    .unwrap();
+    let after = logits(&moved.root().join(MODEL_DIR));
+    let change = after
+        .iter()
+        .zip(&start)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    println!(
+        "planner MPO from the clone, difficulty 1: greedy solved {:.3} -> {:.3} of 200 held-out \
+         levels, return {:.2} -> {:.2} ({} env / {} learner steps); largest logit change {change:.4}",
+        report.before.success_rate,
+        report.after.success_rate,
+        report.before.mean_return,
+        report.after.mean_return,
+        report.counters.env_steps,
+        report.counters.learner_steps,
+    );
+    assert!(change > 1e-3, "the policy moved by {change}");
+    assert!(
+        report.after.success_rate >= report.before.success_rate - 0.1,
+        "fine-tuning lost {:.3} of the clone's solve rate",
+        report.before.success_rate - report.after.success_rate
+    );
+
+    // A folder of another shape is refused before anything runs.
+    let wide = DrcConfig {
+        hidden: 24,
+        ..tiny_net()
+    };
+    let other = scratch("mpo-wide");
+    PlannerNet::init(wide, 1).unwrap().save(&other).unwrap();
+    let e = train_task(
+        &config(0, Some(other)),
+        RunDir::create(scratch("mpo-refused")).unwrap(),
+        false,
+        &StopFlag::new(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("another shape"), "{e}");
+}

@@ -1,6 +1,8 @@
 //! Learner steps (forward + backward + Adam) and acting calls of the networks on burn `flex`:
 //! the ResNet-LSTM controller torso with a Gaussian head at the paper's size and the CPU
-//! preset's, and DRC(3, 3) / DRC(1, 1) planners. Throughput is in samples (frames or states).
+//! preset's, and DRC(3, 3) / DRC(1, 1) planners; and one discrete MPO learner step (policy and
+//! critic both DRCs, targets included) at the planner's MPO presets' shapes and batches.
+//! Throughput is in samples (frames or states).
 //!
 //! `cargo bench -p mujoban-learn --bench nets`; `RAYON_NUM_THREADS` sets flex's threads.
 
@@ -15,7 +17,9 @@ use mujoban_learn::nn::{
     DiagGaussian, Drc, DrcConfig, GaussianHead, GaussianHeadConfig, ResNetConfig, ResNetLstm,
     ResNetLstmConfig,
 };
+use mujoban_learn::replay::TransitionBatch;
 use mujoban_learn::task::{Task, TaskConfig};
+use mujoban_learn::train::{DiscreteLearner, DiscreteNetConfig, Learner};
 
 /// Sequences x steps of a ResNet-LSTM learner batch.
 const SEQ_BATCH: [usize; 2] = [16, 8];
@@ -169,5 +173,50 @@ fn planners(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, controllers, planners);
+/// One discrete MPO learner step with DRC policy and critic, at the shape and batch of the
+/// planner's `cpu-mpo` (fine-tuning) and `paper` presets, read from the presets.
+fn planner_mpo(c: &mut Criterion) {
+    let mut group = c.benchmark_group("planner_mpo");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(8));
+    let presets = [
+        ("cpu_mpo", include_str!("../../../presets/planner-cpu-mpo.toml")),
+        ("paper", include_str!("../../../presets/planner-paper.toml")),
+    ];
+    for (name, text) in presets {
+        let preset = TaskConfig::from_toml(text, name).expect("the shipped preset parses");
+        let Task::PlannerMpo { net, .. } = preset.task else {
+            panic!("the {name} preset is a planner MPO task")
+        };
+        let learner_config = preset.train.learner.clone();
+        let batch = learner_config.batch_size;
+        let obs_dim = net.grid[0] * net.grid[1] * net.input_channels;
+        let mut learner = DiscreteLearner::with_net(
+            learner_config,
+            &DiscreteNetConfig::Drc(net.clone()),
+            obs_dim,
+            net.actions,
+            0,
+            &Device::flex(),
+        )
+        .unwrap();
+        let bits = |i: usize| ((i * 2_654_435_761) >> 7 & 3 == 0) as u8 as f32;
+        let transitions = TransitionBatch {
+            obs: (0..batch * obs_dim).map(bits).collect(),
+            action: (0..batch).map(|i| (i % net.actions) as f32).collect(),
+            reward: (0..batch).map(|i| (i % 3) as f32 - 1.0).collect(),
+            discount: vec![0.9; batch],
+            next_obs: (0..batch * obs_dim).map(|i| bits(i + 17)).collect(),
+        };
+        group.throughput(Throughput::Elements(batch as u64));
+        group.bench_function(BenchmarkId::new(format!("{name}/learner_step"), batch), |bench| {
+            bench.iter(|| black_box(learner.step(&transitions).unwrap()))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, controllers, planners, planner_mpo);
 criterion_main!(benches);

@@ -3,16 +3,19 @@
 //! - [`teacher`]: the solver's labels (best moves, or "unsolvable").
 //! - [`dataset`]: the aggregated DAgger dataset.
 //! - [`dagger`]: stage 1 of the `cpu` recipe, behaviour cloning from the solver with DAgger.
+//! - [`mpo`]: the abstract env of the MPO stage (from scratch, or fine-tuning the clone).
 //! - [`net`]: the trained network as a model folder, acting greedily.
 //! - [`play`]: greedy play in the abstract game, one attempt per level.
 
 pub mod dagger;
 pub mod dataset;
+pub mod mpo;
 pub mod net;
 pub mod play;
 pub mod teacher;
 
 pub use dagger::{DaggerConfig, DaggerCounters, DaggerTrainer, GreedyEval, evaluate_greedy};
+pub use mpo::PlannerMpoConfig;
 pub use net::{Greedy, PlannerNet};
 pub use play::{PlayResult, play_greedy};
 pub use teacher::{Label, Teacher};

@@ -3,18 +3,21 @@
 //! run folder before step 0, and resumes from there.
 //!
 //! The tasks are the learning core's proofs (issue 10): continuous MPO on the 2-D point mass
-//! and discrete MPO on the abstract Sokoban env. The learned controller, planner and
-//! perception get their own tasks with their issues.
+//! and discrete MPO on the abstract Sokoban env; and the learned planner's two stages in the
+//! abstract game (issue 12): DAgger from the solver, and discrete MPO with DRC networks. The
+//! learned controller and perception train in `mujoban-agent`.
 
 use crate::env::{ActionSpace, PointMass, PointMassConfig, SokobanBatch, VecTask};
 use crate::error::{Error, Result};
 use crate::nn::DrcConfig;
 use crate::planner::{
-    DaggerConfig, DaggerCounters, DaggerTrainer, Greedy, GreedyEval, PlannerNet, evaluate_greedy,
+    DaggerConfig, DaggerCounters, DaggerTrainer, Greedy, GreedyEval, PlannerMpoConfig, PlannerNet,
+    evaluate_greedy,
 };
 use crate::run::{RunDir, StopFlag, plot};
 use crate::train::{
-    ContinuousLearner, Counters, DiscreteLearner, EvalResult, Learner, TrainConfig, Trainer, evaluate,
+    ContinuousLearner, Counters, DiscreteLearner, DiscreteNetConfig, EvalResult, Learner, TrainConfig,
+    Trainer, evaluate,
 };
 use burn::prelude::Device;
 use mujoban_levels::{Difficulty, LevelSource, RewardConfig};
@@ -54,6 +57,19 @@ pub enum Task {
         /// The DAgger stage.
         #[serde(default)]
         dagger: DaggerConfig,
+    },
+    /// The learned planner trained with discrete MPO in the abstract game (`[train]` is the
+    /// run): DRC policy and critic, from scratch (the paper's recipe) or from a cloned
+    /// planner's weights (`env.init`, the end of the `cpu` recipe). The greedy planner is
+    /// evaluated on `eval_episodes` held-out levels before and after and saved as a model
+    /// folder (`model/` in the run folder).
+    PlannerMpo {
+        /// The network of policy and critic (default DRC(3, 3) with the paper's widths).
+        #[serde(default)]
+        net: DrcConfig,
+        /// The abstract env and the starting weights.
+        #[serde(default)]
+        env: PlannerMpoConfig,
     },
 }
 
@@ -140,6 +156,7 @@ pub fn train_task(config: &TaskConfig, run: RunDir, resume: bool, stop: &StopFla
     let dev = Device::flex();
     match &config.task {
         Task::Planner { net, dagger } => train_planner(&config, net, dagger, run, resume, stop),
+        Task::PlannerMpo { net, env } => train_planner_mpo(&config, net, env, run, resume, stop),
         Task::PointMass { env } => {
             let make = || PointMass::new(*env);
             let spec = make()?.spec();
@@ -204,7 +221,7 @@ fn train_planner(
         return Err(Error::Config {
             field: "train",
             value: "a [train] section".into(),
-            reason: "the planner task trains with [task.dagger]; its MPO fine-tuning stage is not built yet",
+            reason: "the planner task trains with [task.dagger]; MPO is the planner-mpo task (presets planner-cpu-mpo, planner-paper)",
         });
     }
     // The untrained network of this seed, for the "before" figure (also on resume).
@@ -250,6 +267,87 @@ fn train_planner(
         },
         before: eval(before),
         after: eval(after),
+        curves: plot(&run)?,
+    })
+}
+
+fn train_planner_mpo(
+    config: &TaskConfig,
+    net: &DrcConfig,
+    env: &PlannerMpoConfig,
+    run: RunDir,
+    resume: bool,
+    stop: &StopFlag,
+) -> Result<TaskReport> {
+    if let Some(dir) = &env.init {
+        let saved: DrcConfig = crate::run::load_config(dir)?;
+        if saved != *net {
+            return Err(Error::Config {
+                field: "env.init",
+                value: dir.display().to_string(),
+                reason: "holds a planner network of another shape than [task.net]",
+            });
+        }
+    }
+    let spec = env.env()?.spec();
+    let ActionSpace::Discrete(actions) = spec.action else {
+        unreachable!("Sokoban is discrete")
+    };
+    let dev = Device::flex();
+    let make_learner = || {
+        let mut learner = DiscreteLearner::with_net(
+            config.train.learner.clone(),
+            &DiscreteNetConfig::Drc(net.clone()),
+            spec.obs_dim,
+            actions,
+            config.train.seed,
+            &dev,
+        )?;
+        if let Some(dir) = &env.init {
+            learner.start_from(dir)?;
+        }
+        Ok(learner)
+    };
+    let as_planner = |learner_policy: &crate::train::CategoricalSnapshot| {
+        let drc = learner_policy.drc().expect("a DRC learner");
+        PlannerNet::new(net.clone(), drc)
+    };
+    let before = as_planner(&make_learner()?.snapshot());
+    let mut trainer = if resume {
+        Trainer::resume(config.train.clone(), env.env()?, make_learner()?, run.clone())?
+    } else {
+        Trainer::new(
+            config.train.clone(),
+            env.env()?,
+            make_learner()?,
+            Some(run.clone()),
+        )?
+    };
+    let counters = trainer.run(u64::MAX, stop)?;
+    if !stop.is_raised() {
+        trainer.checkpoint()?;
+    }
+    let model = as_planner(trainer.policy());
+    model.save(&run.root().join(MODEL_DIR))?;
+    let eval = |planner: &PlannerNet| -> Result<EvalResult> {
+        let e = evaluate_greedy(
+            planner,
+            env.difficulty,
+            config.eval_episodes as usize,
+            env.max_steps,
+            Greedy::Any,
+        )?;
+        Ok(EvalResult {
+            episodes: e.levels as u64,
+            mean_return: e.mean_return,
+            success_rate: e.solved,
+            mean_length: e.mean_steps,
+        })
+    };
+    Ok(TaskReport {
+        counters,
+        before: eval(&before)?,
+        after: eval(&model)?,
         curves: plot(&run)?,
     })
 }

@@ -14,6 +14,7 @@
 mod config;
 mod continuous;
 mod discrete;
+mod discrete_net;
 mod eval;
 pub(crate) mod nets;
 mod trainer;
@@ -21,6 +22,7 @@ mod trainer;
 pub use config::{LearnerConfig, TrainConfig};
 pub use continuous::{ContinuousLearner, GaussianSnapshot};
 pub use discrete::{CategoricalSnapshot, DiscreteLearner};
+pub use discrete_net::{DiscreteNet, DiscreteNetConfig, FlatDrc};
 pub use eval::{EvalResult, evaluate};
 pub use nets::{Critic, GaussianPolicy, Touch, seeded_init};
 pub use trainer::{Counters, Trainer};

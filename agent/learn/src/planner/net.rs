@@ -44,6 +44,11 @@ impl PlannerNet {
         &self.config
     }
 
+    /// The network itself (plain device).
+    pub fn drc(&self) -> &Drc {
+        &self.drc
+    }
+
     /// Loads a model folder written by [`PlannerNet::save`].
     pub fn load(dir: &Path) -> Result<PlannerNet> {
         let config: DrcConfig = crate::run::load_config(dir)?;

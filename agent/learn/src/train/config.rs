@@ -25,6 +25,10 @@ pub struct LearnerConfig {
     pub target_update_period: u64,
     /// Transitions per learner batch (default 256).
     pub batch_size: usize,
+    /// Learner steps at the start during which only the critic learns: the policy and the
+    /// duals stay as they are, so a policy that starts from cloned weights is not moved by a
+    /// critic that has not yet learned its values (default 0).
+    pub policy_delay: u64,
     /// Initial standard deviation of the Gaussian policy (default 0.7, action units).
     pub init_std: f32,
     /// Smallest standard deviation of the Gaussian policy (default 1e-4, action units).
@@ -44,6 +48,7 @@ impl Default for LearnerConfig {
             grad_clip: 40.0,
             target_update_period: 100,
             batch_size: 256,
+            policy_delay: 0,
             init_std: 0.7,
             min_std: 1e-4,
             mpo: MpoConfig::default(),
@@ -60,6 +65,12 @@ fn bad(field: &'static str, value: impl ToString, reason: &'static str) -> Error
 }
 
 impl LearnerConfig {
+    /// Whether the policy and the duals learn at learner step `step` (counted from 0): only
+    /// once `policy_delay` steps of the critic alone have passed.
+    pub fn policy_learns(&self, step: u64) -> bool {
+        step >= self.policy_delay
+    }
+
     /// Checks every field once.
     pub fn validate(&self) -> Result<()> {
         if self.hidden.is_empty() || self.hidden.contains(&0) {

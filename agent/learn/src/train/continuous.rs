@@ -165,12 +165,14 @@ impl Learner for ContinuousLearner {
         self.critic = self
             .critic_opt
             .step(self.config.critic_lr, self.critic.clone(), g_critic);
-        self.policy = self
-            .policy_opt
-            .step(self.config.policy_lr, self.policy.clone(), g_policy);
-        self.duals = self
-            .dual_opt
-            .step(self.config.dual_lr, self.duals.clone(), g_duals);
+        if self.config.policy_learns(self.steps) {
+            self.policy = self
+                .policy_opt
+                .step(self.config.policy_lr, self.policy.clone(), g_policy);
+            self.duals = self
+                .dual_opt
+                .step(self.config.dual_lr, self.duals.clone(), g_duals);
+        }
         self.steps += 1;
         if self.steps.is_multiple_of(self.config.target_update_period) {
             self.target_policy = self.policy.clone().no_grad();

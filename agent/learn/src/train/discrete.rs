@@ -1,13 +1,14 @@
 //! The discrete MPO learner (LEARNING.md sections 1 and 3): categorical policy and a critic
-//! with one Q per action, both MLPs; n-step targets bootstrapped exactly with
+//! with one Q per action, both MLPs or both DRCs ([`DiscreteNetConfig`]); n-step targets bootstrapped exactly with
 //! `E_{a~pi'} Q'(s', a)`; exact E-step; categorical KL constraint; target networks; global
 //! gradient-norm clipping.
 
+use super::discrete_net::{DiscreteNet, DiscreteNetConfig};
 use super::nets::{seeded_init, tensor1, tensor2, values};
 use super::{Learner, LearnerConfig, Policy};
 use crate::error::{Error, Result};
 use crate::mpo::{DiscreteInputs, Duals, clip_global_norm, discrete_loss, nstep_target};
-use crate::nn::{Categorical, Mlp, MlpConfig};
+use crate::nn::{Categorical, Drc};
 use crate::replay::TransitionBatch;
 use crate::rng::SeededRng;
 use crate::run::{CheckpointReader, CheckpointWriter, Metric};
@@ -15,6 +16,7 @@ use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
 use burn::tensor::activation::softmax;
+use std::path::Path;
 
 /// Discrete MPO: online and target policy (logits) and critic (Q per action), duals,
 /// optimisers.
@@ -24,10 +26,10 @@ pub struct DiscreteLearner {
     device: Device,
     obs_dim: usize,
     actions: usize,
-    policy: Mlp,
-    critic: Mlp,
-    target_policy: Mlp,
-    target_critic: Mlp,
+    policy: DiscreteNet,
+    critic: DiscreteNet,
+    target_policy: DiscreteNet,
+    target_critic: DiscreteNet,
     duals: Duals,
     policy_opt: ModuleOptimizer,
     critic_opt: ModuleOptimizer,
@@ -37,9 +39,21 @@ pub struct DiscreteLearner {
 
 impl DiscreteLearner {
     /// A learner for observations of `obs_dim` values and `actions` discrete actions, on
-    /// `device`, its networks initialised from `seed`.
+    /// `device`, its networks (MLPs of `config.hidden`) initialised from `seed`.
     pub fn new(
         config: LearnerConfig,
+        obs_dim: usize,
+        actions: usize,
+        seed: u64,
+        device: &Device,
+    ) -> Result<Self> {
+        Self::with_net(config, &DiscreteNetConfig::Mlp, obs_dim, actions, seed, device)
+    }
+
+    /// As [`DiscreteLearner::new`], with policy and critic of the kind `net`.
+    pub fn with_net(
+        config: LearnerConfig,
+        net: &DiscreteNetConfig,
         obs_dim: usize,
         actions: usize,
         seed: u64,
@@ -58,15 +72,11 @@ impl DiscreteLearner {
         } else {
             device.clone().autodiff()
         };
-        let mlp = || {
-            MlpConfig::new(obs_dim, &config.hidden, Some(actions))
-                .with_layer_norm(config.layer_norm)
-                .init(&device)
-        };
+        let make = || DiscreteNet::init(net, &config.hidden, config.layer_norm, obs_dim, actions, &device);
         let (policy, critic) = seeded_init(
             &device,
             seed,
-            || Ok((mlp()?, mlp()?)),
+            || Ok((make()?, make()?)),
             |(p, c), touch| {
                 p.visit(touch);
                 c.visit(touch);
@@ -87,6 +97,26 @@ impl DiscreteLearner {
             obs_dim,
             actions,
         })
+    }
+
+    /// Starts policy and critic (and their targets) from the DRC weights of the model folder
+    /// `dir` (`weights.bpk`), e.g. a planner cloned from the solver: the policy keeps its
+    /// behaviour, the critic its features (its Q head is the folder's, untrained by cloning).
+    /// Only for a DRC learner of the folder's shape, before training.
+    pub fn start_from(&mut self, dir: &Path) -> Result<()> {
+        let Some(drc) = self.policy.drc() else {
+            return Err(Error::Config {
+                field: "learner net",
+                value: "mlp".into(),
+                reason: "only a DRC learner starts from a planner's weights",
+            });
+        };
+        let drc = crate::run::load_weights(dir, drc.clone())?;
+        self.policy = self.policy.clone().with_drc(drc.clone())?;
+        self.critic = self.critic.clone().with_drc(drc)?;
+        self.target_policy = self.policy.clone().no_grad();
+        self.target_critic = self.critic.clone().no_grad();
+        Ok(())
     }
 }
 
@@ -112,8 +142,8 @@ impl Learner for DiscreteLearner {
         let index = Tensor::<2, Int>::from_data(TensorData::new(index, [b, 1]), &dev);
 
         // Critic: y = R + discount * sum_a pi'(a|s') Q'(s', a).
-        let next_pi = softmax(self.target_policy.forward(next_obs.clone()), 1);
-        let bootstrap = (next_pi * self.target_critic.forward(next_obs))
+        let next_pi = softmax(self.target_policy.logits(next_obs.clone()), 1);
+        let bootstrap = (next_pi * self.target_critic.q(next_obs))
             .sum_dim(1)
             .squeeze_dim::<1>(1);
         let y = nstep_target(
@@ -121,18 +151,14 @@ impl Learner for DiscreteLearner {
             tensor1(&batch.discount, &dev),
             bootstrap,
         );
-        let q = self
-            .critic
-            .forward(obs.clone())
-            .gather(1, index)
-            .squeeze_dim::<1>(1);
+        let q = self.critic.q(obs.clone()).gather(1, index).squeeze_dim::<1>(1);
         let loss_critic = (q.clone() - y).square().mean();
 
         let (mpo, _) = discrete_loss(
             DiscreteInputs {
-                q: self.target_critic.forward(obs.clone()),
-                target_logits: self.target_policy.forward(obs.clone()),
-                online_logits: self.policy.forward(obs),
+                q: self.target_critic.q(obs.clone()),
+                target_logits: self.target_policy.logits(obs.clone()),
+                online_logits: self.policy.logits(obs),
             },
             &self.duals,
             &self.config.mpo,
@@ -147,12 +173,14 @@ impl Learner for DiscreteLearner {
         self.critic = self
             .critic_opt
             .step(self.config.critic_lr, self.critic.clone(), g_critic);
-        self.policy = self
-            .policy_opt
-            .step(self.config.policy_lr, self.policy.clone(), g_policy);
-        self.duals = self
-            .dual_opt
-            .step(self.config.dual_lr, self.duals.clone(), g_duals);
+        if self.config.policy_learns(self.steps) {
+            self.policy = self
+                .policy_opt
+                .step(self.config.policy_lr, self.policy.clone(), g_policy);
+            self.duals = self
+                .dual_opt
+                .step(self.config.dual_lr, self.duals.clone(), g_duals);
+        }
         self.steps += 1;
         if self.steps.is_multiple_of(self.config.target_update_period) {
             self.target_policy = self.policy.clone().no_grad();
@@ -219,15 +247,22 @@ impl Learner for DiscreteLearner {
 /// The actors' copy of a categorical policy (plain device).
 #[derive(Clone, Debug)]
 pub struct CategoricalSnapshot {
-    net: Mlp,
+    net: DiscreteNet,
     device: Device,
     obs_dim: usize,
+}
+
+impl CategoricalSnapshot {
+    /// The policy's DRC, if the learner trains one (to save as a planner model).
+    pub fn drc(&self) -> Option<&Drc> {
+        self.net.drc()
+    }
 }
 
 impl Policy for CategoricalSnapshot {
     fn act(&self, obs: &[f32], batch: usize, explore: bool, rng: &mut SeededRng, actions: &mut [f32]) {
         let pi = Categorical {
-            logits: self.net.forward(tensor2(obs, batch, self.obs_dim, &self.device)),
+            logits: self.net.logits(tensor2(obs, batch, self.obs_dim, &self.device)),
         };
         let chosen = if explore { pi.sample(rng) } else { pi.greedy() };
         for (slot, a) in actions.iter_mut().zip(chosen) {
