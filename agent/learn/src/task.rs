@@ -231,12 +231,11 @@ fn train_planner(
     } else {
         DaggerTrainer::new(dagger.clone(), net.clone(), Some(run.clone()))?
     };
-    let before = evaluate_greedy(
+    let before = greedy_result(
         &untrained,
         dagger.difficulty,
-        config.eval_episodes as usize,
+        config.eval_episodes,
         dagger.max_steps,
-        Greedy::Any,
     )?;
     let counters: DaggerCounters = trainer.run(u64::MAX, stop)?;
     if !stop.is_raised() {
@@ -245,19 +244,7 @@ fn train_planner(
     }
     let model = trainer.net();
     model.save(&run.root().join(MODEL_DIR))?;
-    let after = evaluate_greedy(
-        &model,
-        dagger.difficulty,
-        config.eval_episodes as usize,
-        dagger.max_steps,
-        Greedy::Any,
-    )?;
-    let eval = |e: GreedyEval| EvalResult {
-        episodes: e.levels as u64,
-        mean_return: e.mean_return,
-        success_rate: e.solved,
-        mean_length: e.mean_steps,
-    };
+    let after = greedy_result(&model, dagger.difficulty, config.eval_episodes, dagger.max_steps)?;
     Ok(TaskReport {
         counters: Counters {
             env_steps: counters.env_steps,
@@ -265,9 +252,26 @@ fn train_planner(
             episodes: counters.episodes,
             wall_s: counters.wall_s,
         },
-        before: eval(before),
-        after: eval(after),
+        before,
+        after,
         curves: plot(&run)?,
+    })
+}
+
+/// A planner task's before / after figure: the raw greedy planner ([`Greedy::Any`], what the
+/// learner shapes) on `levels` held-out levels of `difficulty`.
+fn greedy_result(
+    planner: &PlannerNet,
+    difficulty: Difficulty,
+    levels: u64,
+    max_steps: u32,
+) -> Result<EvalResult> {
+    let e: GreedyEval = evaluate_greedy(planner, difficulty, levels as usize, max_steps, Greedy::Any)?;
+    Ok(EvalResult {
+        episodes: e.levels as u64,
+        mean_return: e.mean_return,
+        success_rate: e.solved,
+        mean_length: e.mean_steps,
     })
 }
 
@@ -280,14 +284,7 @@ fn train_planner_mpo(
     stop: &StopFlag,
 ) -> Result<TaskReport> {
     if let Some(dir) = &env.init {
-        let saved: DrcConfig = crate::run::load_config(dir)?;
-        if saved != *net {
-            return Err(Error::Config {
-                field: "env.init",
-                value: dir.display().to_string(),
-                reason: "holds a planner network of another shape than [task.net]",
-            });
-        }
+        crate::run::ensure_shape(dir, net, "env.init")?;
     }
     let spec = env.env()?.spec();
     let ActionSpace::Discrete(actions) = spec.action else {
@@ -329,21 +326,8 @@ fn train_planner_mpo(
     }
     let model = as_planner(trainer.policy());
     model.save(&run.root().join(MODEL_DIR))?;
-    let eval = |planner: &PlannerNet| -> Result<EvalResult> {
-        let e = evaluate_greedy(
-            planner,
-            env.difficulty,
-            config.eval_episodes as usize,
-            env.max_steps,
-            Greedy::Any,
-        )?;
-        Ok(EvalResult {
-            episodes: e.levels as u64,
-            mean_return: e.mean_return,
-            success_rate: e.solved,
-            mean_length: e.mean_steps,
-        })
-    };
+    let eval =
+        |planner: &PlannerNet| greedy_result(planner, env.difficulty, config.eval_episodes, env.max_steps);
     Ok(TaskReport {
         counters,
         before: eval(&before)?,

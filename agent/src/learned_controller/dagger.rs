@@ -138,13 +138,7 @@ impl ControllerDagger {
         let device = Device::flex().autodiff();
         let mut model = init_model(&net_config, &device, config.seed)?;
         if let Some(dir) = &config.init {
-            let saved: ControllerNetConfig = mujoban_learn::run::load_config(dir)?;
-            if saved != net_config {
-                return Err(Error::Model(format!(
-                    "dagger.init: {} holds a network of another shape than [task.net]",
-                    dir.display()
-                )));
-            }
+            mujoban_learn::run::ensure_shape(dir, &net_config, "dagger.init")?;
             model = mujoban_learn::run::load_weights(dir, model)?;
         }
         let vec = VecEnv::new(EnvConfig::default(), config.envs)?;

@@ -31,6 +31,26 @@ pub fn load_config<C: DeserializeOwned>(dir: &Path) -> Result<C> {
     })
 }
 
+/// Checks that `dir` holds a network of the shape `expected` (its [`NET_FILE`]), the test a
+/// run makes before it starts from a model folder's weights; `field` names the setting that
+/// pointed at `dir`.
+pub fn ensure_shape<C: DeserializeOwned + PartialEq>(
+    dir: &Path,
+    expected: &C,
+    field: &'static str,
+) -> Result<()> {
+    let saved: C = load_config(dir)?;
+    if saved == *expected {
+        Ok(())
+    } else {
+        Err(Error::Config {
+            field,
+            value: dir.display().to_string(),
+            reason: "holds a network of another shape than [task.net]",
+        })
+    }
+}
+
 /// `model` (built from the shape of [`load_config`]) with the weights saved in `dir`.
 pub fn load_weights<M: Module>(dir: &Path, model: M) -> Result<M> {
     let weights = dir.join(WEIGHTS_FILE);

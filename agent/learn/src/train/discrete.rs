@@ -112,8 +112,9 @@ impl DiscreteLearner {
             });
         };
         let drc = crate::run::load_weights(dir, drc.clone())?;
-        self.policy = self.policy.clone().with_drc(drc.clone())?;
-        self.critic = self.critic.clone().with_drc(drc)?;
+        for net in [&mut self.policy, &mut self.critic] {
+            *net.drc_mut().expect("policy and critic are of one kind") = drc.clone();
+        }
         self.target_policy = self.policy.clone().no_grad();
         self.target_critic = self.critic.clone().no_grad();
         Ok(())

@@ -119,16 +119,11 @@ impl DiscreteNet {
         }
     }
 
-    /// This network with its DRC's weights replaced by `drc`'s (same shape; on this net's
-    /// device). An error for an MLP.
-    pub(crate) fn with_drc(self, drc: Drc) -> Result<DiscreteNet> {
+    /// The DRC inside, mutably, if this is one.
+    pub(crate) fn drc_mut(&mut self) -> Option<&mut Drc> {
         match self {
-            DiscreteNet::Drc(d) => Ok(DiscreteNet::Drc(FlatDrc { drc, ..d })),
-            DiscreteNet::Mlp(_) => Err(Error::Config {
-                field: "learner net",
-                value: "mlp".into(),
-                reason: "only a DRC learner starts from a planner's weights",
-            }),
+            DiscreteNet::Drc(d) => Some(&mut d.drc),
+            DiscreteNet::Mlp(_) => None,
         }
     }
 }
