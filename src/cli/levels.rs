@@ -2,7 +2,7 @@
 
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use mujoban_levels::solver::{Outcome, SolverConfig};
+use mujoban_levels::solver::{Outcome, Solver, SolverConfig};
 use mujoban_levels::{Collection, Difficulty, NamedLevel, generate, solve};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -274,8 +274,22 @@ fn play_all(
     bar.finish_and_clear();
     let wall = t0.elapsed();
     let optimal: Vec<_> = levels.par_iter().map(|l| solve(&l.level, config)).collect();
+    // Why each unsolved attempt failed: the solver on the position it ended in.
+    let [h, w] = net.config().grid;
+    let ends: Vec<Option<Outcome>> = levels
+        .par_iter()
+        .zip(&played)
+        .map(|(l, p)| -> Result<Option<Outcome>> {
+            if p.solved {
+                return Ok(None);
+            }
+            let padded = l.level.padded(w, h)?;
+            Ok(Some(Solver::new(padded.grid()).solve(&p.end, config).outcome))
+        })
+        .collect::<Result<_>>()?;
     let (mut solved, mut ratio_sum, mut compared) = (0usize, 0.0f64, 0usize);
-    for (i, ((level, p), report)) in levels.iter().zip(&played).zip(&optimal).enumerate() {
+    let (mut deadlocked, mut looping, mut wandering, mut unknown) = (0usize, 0usize, 0usize, 0usize);
+    for (i, (((level, p), report), end)) in levels.iter().zip(&played).zip(&optimal).zip(&ends).enumerate() {
         let name = level.name.clone().unwrap_or_else(|| i.to_string());
         let best = match report.solution() {
             Some(s) => format!("solver: {} pushes, {} moves", s.pushes, s.moves.len()),
@@ -289,12 +303,34 @@ fn play_all(
             }
             println!("{name}: solved, {} pushes, {} moves ({best})", p.pushes, p.steps);
         } else {
+            let why = match end {
+                Some(Outcome::Unsolvable) => {
+                    deadlocked += 1;
+                    "ends deadlocked"
+                }
+                Some(Outcome::Solved(_)) if p.looped => {
+                    looping += 1;
+                    "ends in a loop, still solvable"
+                }
+                Some(Outcome::Solved(_)) => {
+                    wandering += 1;
+                    "still solvable, no loop"
+                }
+                _ => {
+                    unknown += 1;
+                    "end position beyond the solver's budget"
+                }
+            };
             println!(
-                "{name}: not solved in {} steps, {} pushes ({best})",
+                "{name}: not solved in {} steps, {} pushes, {why} ({best})",
                 p.steps, p.pushes
             );
         }
     }
+    println!(
+        "failures: {deadlocked} deadlocked, {looping} in a loop while still solvable, \
+         {wandering} still solvable without a loop, {unknown} beyond the solver's budget"
+    );
     println!(
         "summary: {solved}/{} solved ({:.2}%) by the learned planner ({greedy:?} greedy, one attempt, {max_steps} steps); \
          pushes / solver's optimum on the solved: {:.3} (mean over {compared}); wall {:.2} s",

@@ -69,12 +69,9 @@ fn dagger_clones_the_solver_on_easy_levels() {
 /// The network's parameter values and the dataset file of the latest checkpoint, and its loop
 /// state (wall-clock fields aside). (Weight files also hold parameter ids, which differ
 /// between processes' modules, so values are compared, not bytes.)
-fn checkpoint_contents(run: &RunDir) -> (Vec<Vec<f32>>, Vec<u8>, serde_json::Value) {
+fn checkpoint_contents(run: &RunDir, shape: &DrcConfig) -> (Vec<Vec<f32>>, Vec<u8>, serde_json::Value) {
     let r = CheckpointReader::latest(run).unwrap().unwrap();
-    let net = params(
-        &r.module("planner", tiny_net().init(&Device::flex()).unwrap())
-            .unwrap(),
-    );
+    let net = params(&r.module("planner", shape.init(&Device::flex()).unwrap()).unwrap());
     let mut state: serde_json::Value = serde_json::from_slice(&r.bytes("dagger.json").unwrap()).unwrap();
     state["counters"].as_object_mut().unwrap().remove("wall_s");
     state["window"].as_object_mut().unwrap().remove("wall_at");
@@ -83,24 +80,32 @@ fn checkpoint_contents(run: &RunDir) -> (Vec<Vec<f32>>, Vec<u8>, serde_json::Val
 
 /// Interrupted by a stop request halfway and resumed in a fresh trainer, a DAgger run ends bit
 /// for bit where the uninterrupted run ends: network, dataset, generator, envs and counters.
+/// The run uses the `cpu` preset's player readout and symmetry augmentation.
 #[test]
 fn resumed_dagger_run_equals_uninterrupted_run() {
-    let config = easy_config(2_400);
+    let config = DaggerConfig {
+        augment: true,
+        ..easy_config(2_400)
+    };
+    let shape = DrcConfig {
+        player_readout: true,
+        ..tiny_net()
+    };
     let whole = RunDir::create(scratch("whole")).unwrap();
-    let mut t = DaggerTrainer::new(config.clone(), tiny_net(), Some(whole.clone())).unwrap();
+    let mut t = DaggerTrainer::new(config.clone(), shape.clone(), Some(whole.clone())).unwrap();
     let end = t.run(u64::MAX, &StopFlag::new()).unwrap();
     t.checkpoint().unwrap();
     drop(t);
 
     let split = RunDir::create(scratch("split")).unwrap();
     split.save_config(&config).unwrap();
-    let mut t = DaggerTrainer::new(config.clone(), tiny_net(), Some(split.clone())).unwrap();
+    let mut t = DaggerTrainer::new(config.clone(), shape.clone(), Some(split.clone())).unwrap();
     let half = t.run(1_200, &StopFlag::new()).unwrap();
     let stop = StopFlag::new();
     stop.raise();
     t.run(u64::MAX, &stop).unwrap();
     drop(t);
-    let mut t = DaggerTrainer::resume(config, tiny_net(), RunDir::open(split.root()).unwrap()).unwrap();
+    let mut t = DaggerTrainer::resume(config, shape.clone(), RunDir::open(split.root()).unwrap()).unwrap();
     assert_eq!(t.counters().env_steps, half.env_steps);
     let end_split = t.run(u64::MAX, &StopFlag::new()).unwrap();
     t.checkpoint().unwrap();
@@ -120,8 +125,8 @@ fn resumed_dagger_run_equals_uninterrupted_run() {
             end_split.labels
         )
     );
-    let (net_a, data_a, state_a) = checkpoint_contents(&whole);
-    let (net_b, data_b, state_b) = checkpoint_contents(&split);
+    let (net_a, data_a, state_a) = checkpoint_contents(&whole, &shape);
+    let (net_b, data_b, state_b) = checkpoint_contents(&split, &shape);
     // Training continued after the cut, so equal weights also need the optimiser's restored
     // moments to be exact.
     assert!(!net_a.is_empty() && net_a == net_b, "networks differ");
@@ -164,6 +169,37 @@ fn model_folder_round_trips_and_batching_does_not_change_play() {
     assert!(e.contains("does not fit"), "{e}");
 }
 
+/// Greedy play reports where each attempt ended and whether it came back to a position. A
+/// difficulty-1 level has at most 9 floor cells and one box, so at most 72 positions: every
+/// attempt of 200 steps that does not solve its level must have revisited one (and a
+/// deterministic policy then cycles).
+#[test]
+fn greedy_play_reports_its_end_position_and_loops() {
+    use mujoban_levels::rules;
+    let net = PlannerNet::init(tiny_net(), 3).unwrap();
+    let levels: Vec<Level> = (0..24)
+        .map(|i| generate(Difficulty::Easy, 300 + i).unwrap())
+        .collect();
+    let mut unsolved = 0;
+    for greedy in [Greedy::Any, Greedy::Legal] {
+        let played = play_greedy(&net, &levels, 200, 8, greedy).unwrap();
+        for (level, p) in levels.iter().zip(&played) {
+            let padded = level.padded(10, 10).unwrap();
+            assert_eq!(rules::is_solved(padded.grid(), &p.end), p.solved, "{greedy:?}");
+            if !p.solved {
+                unsolved += 1;
+                assert_eq!(p.steps, 200);
+                assert!(p.looped, "{greedy:?}: 200 steps without a repeat on a 5x5 level");
+            }
+        }
+    }
+    println!("greedy play of an untrained planner: {unsolved} of 48 attempts unsolved, all looping");
+    assert!(
+        unsolved > 0,
+        "the untrained planner solved everything: the loop check saw nothing"
+    );
+}
+
 /// Discrete MPO with DRC networks (the planner's MPO stage): a run started from a cloned
 /// planner's model folder begins as that planner (its "before" figure is the clone's, digit
 /// for digit), holds the policy still while only the critic learns (`policy_delay`), then
@@ -175,7 +211,12 @@ fn planner_mpo_starts_from_the_clone_and_fine_tunes_it() {
     use mujoban_learn::task::{MODEL_DIR, Task, TaskConfig, train_task};
     use mujoban_learn::train::{LearnerConfig, TrainConfig};
 
-    let mut t = DaggerTrainer::new(easy_config(6_000), tiny_net(), None).unwrap();
+    // The `cpu` preset's shape: with the player readout.
+    let shape = DrcConfig {
+        player_readout: true,
+        ..tiny_net()
+    };
+    let mut t = DaggerTrainer::new(easy_config(6_000), shape.clone(), None).unwrap();
     t.run(u64::MAX, &StopFlag::new()).unwrap();
     let clone_dir = scratch("mpo-clone");
     t.net().save(&clone_dir).unwrap();
@@ -183,7 +224,7 @@ fn planner_mpo_starts_from_the_clone_and_fine_tunes_it() {
 
     let config = |policy_delay: u64, init: Option<std::path::PathBuf>| TaskConfig {
         task: Task::PlannerMpo {
-            net: tiny_net(),
+            net: shape.clone(),
             env: PlannerMpoConfig {
                 difficulty: Difficulty::Easy,
                 max_steps: 30,
@@ -289,7 +330,7 @@ fn planner_mpo_starts_from_the_clone_and_fine_tunes_it() {
     // A folder of another shape is refused before anything runs.
     let wide = DrcConfig {
         hidden: 24,
-        ..tiny_net()
+        ..shape.clone()
     };
     let other = scratch("mpo-wide");
     PlannerNet::init(wide, 1).unwrap().save(&other).unwrap();

@@ -131,7 +131,11 @@ fn planners(c: &mut Criterion) {
     let nets = [
         ("drc_3_3".to_string(), DrcConfig::new(3, 3), DRC_BATCH),
         ("drc_1_1".to_string(), DrcConfig::new(1, 1), DRC_BATCH),
-        ("planner_cpu_drc_1_2_16ch".to_string(), cpu, dagger.batch_size),
+        (
+            "planner_cpu_drc_1_4_16ch_readout".to_string(),
+            cpu,
+            dagger.batch_size,
+        ),
     ];
     for (name, config, learner_batch) in nets {
         let [gh, gw] = config.grid;

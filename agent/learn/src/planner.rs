@@ -6,12 +6,14 @@
 //! - [`mpo`]: the abstract env of the MPO stage (from scratch, or fine-tuning the clone).
 //! - [`net`]: the trained network as a model folder, acting greedily.
 //! - [`play`]: greedy play in the abstract game, one attempt per level.
+//! - [`symmetry`]: the grid's eight symmetries, for augmenting the DAgger samples.
 
 pub mod dagger;
 pub mod dataset;
 pub mod mpo;
 pub mod net;
 pub mod play;
+pub mod symmetry;
 pub mod teacher;
 
 pub use dagger::{DaggerConfig, DaggerCounters, DaggerTrainer, GreedyEval, evaluate_greedy};

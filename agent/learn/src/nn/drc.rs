@@ -12,7 +12,7 @@ use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::{Initializer, Linear, LinearConfig, PaddingConfig2d};
 use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor};
-use mujoban_levels::Action;
+use mujoban_levels::{Action, Channel};
 use serde::{Deserialize, Serialize};
 
 use super::conv_lstm::{ConvLstmCell, ConvLstmConfig, ConvLstmState};
@@ -38,6 +38,12 @@ pub struct DrcConfig {
     pub fc: usize,
     /// Outputs of the policy and Q heads (default 5, `Action::COUNT`).
     pub actions: usize,
+    /// Also feed the FC layer the last layer's hidden state at the player's cell and at its
+    /// four neighbours (N, E, S, W), read through the input's player plane (default false, the
+    /// paper's DRC). The flattened map gives the FC layer every cell at a fixed place, so it
+    /// must learn each player position apart; this readout gives it the player's surroundings
+    /// at one place whatever the position.
+    pub player_readout: bool,
 }
 
 impl Default for DrcConfig {
@@ -51,6 +57,7 @@ impl Default for DrcConfig {
             ticks: 3,
             fc: 256,
             actions: Action::COUNT,
+            player_readout: false,
         }
     }
 }
@@ -126,12 +133,20 @@ impl DrcConfig {
             initial_cell: (0..self.depth).map(|_| zeros()).collect(),
             initial_hidden: (0..self.depth).map(|_| zeros()).collect(),
             fc: LinearConfig::new(c * h * w, self.fc).init(device),
+            readout: self.player_readout.then(|| {
+                LinearConfig::new(READOUT_CELLS * c, self.fc)
+                    .with_bias(false)
+                    .init(device)
+            }),
             policy: LinearConfig::new(self.fc, self.actions).init(device),
             q: LinearConfig::new(self.fc, self.actions).init(device),
             ticks: self.ticks,
         })
     }
 }
+
+/// Cells of the player readout: the player's own and its four neighbours.
+const READOUT_CELLS: usize = 5;
 
 /// The state of the D layers, carried between steps by [`Drc::step`].
 #[derive(Debug, Clone)]
@@ -158,6 +173,7 @@ pub struct Drc {
     initial_cell: Vec<Param<Tensor<3>>>,
     initial_hidden: Vec<Param<Tensor<3>>>,
     fc: Linear,
+    readout: Option<Linear>,
     policy: Linear,
     q: Linear,
     ticks: usize,
@@ -199,6 +215,15 @@ impl Drc {
     /// - `states`: `[B, input_channels, H, W]`; `state`: `[B, hidden, H, W]` per layer
     /// - output: logits and Q `[B, actions]`, and the next state
     pub fn step(&self, states: Tensor<4>, state: DrcState) -> (DrcOutput, DrcState) {
+        let player = self.readout.as_ref().map(|_| {
+            let [b, _, h, w] = states.dims();
+            states.clone().slice([
+                0..b,
+                Channel::Player.index()..Channel::Player.index() + 1,
+                0..h,
+                0..w,
+            ])
+        });
         let mut e = states;
         for conv in &self.encoder {
             e = relu(conv.forward(e));
@@ -220,14 +245,46 @@ impl Drc {
                 layers[d] = next;
             }
         }
-        let top: Tensor<2> = layers[layers.len() - 1].hidden.clone().flatten(1, 3);
-        let x = relu(self.fc.forward(top));
+        let top = layers[layers.len() - 1].hidden.clone();
+        let mut x = self.fc.forward(top.clone().flatten(1, 3));
+        if let (Some(readout), Some(player)) = (&self.readout, player) {
+            x = x + readout.forward(player_surroundings(top, player));
+        }
+        let x = relu(x);
         let output = DrcOutput {
             logits: self.policy.forward(x.clone()),
             q: self.q.forward(x),
         };
         (output, DrcState { layers })
     }
+}
+
+/// The features of `map` at the player's cell and at its N, E, S and W neighbours (zeros past
+/// the edge), concatenated in that order.
+///
+/// # Shapes
+/// - `map`: `[B, C, H, W]`; `player`: `[B, 1, H, W]`, one 1 per sample
+/// - output: `[B, 5 * C]`
+fn player_surroundings(map: Tensor<4>, player: Tensor<4>) -> Tensor<2> {
+    let [b, c, h, w] = map.dims();
+    // The player plane moved by (dr, dc), with zeros shifted in, marks the neighbour in that
+    // direction; a zero-padded copy gives every shift as a window.
+    let padded = Tensor::<4>::zeros([b, 1, h + 2, w + 2], &map.device())
+        .slice_assign([0..b, 0..1, 1..h + 1, 1..w + 1], player);
+    // The window at (1 - dr, 1 - dc) for the player itself, then N (-1, 0), E (0, 1),
+    // S (1, 0) and W (0, -1).
+    let windows: [(usize, usize); READOUT_CELLS] = [(1, 1), (2, 1), (1, 0), (0, 1), (1, 2)];
+    let reads = windows
+        .iter()
+        .map(|&(r, q)| {
+            let marker = padded
+                .clone()
+                .slice([0..b, 0..1, r..r + h, q..q + w])
+                .expand([b, c, h, w]);
+            (map.clone() * marker).sum_dims(&[2, 3]).reshape([b, c])
+        })
+        .collect();
+    Tensor::cat(reads, 1)
 }
 
 #[cfg(test)]
@@ -295,6 +352,46 @@ mod tests {
             });
             assert!(missing.is_empty(), "DRC({d}, {n}): no gradient for {missing:?}");
         }
+    }
+
+    #[test]
+    fn the_readout_reads_the_players_cell_and_its_neighbours() {
+        let device = Device::flex();
+        // One channel whose value at (r, c) is 10 r + c, on a 3x4 map; the player at (0, 2).
+        let map: Vec<f32> = (0..3)
+            .flat_map(|r| (0..4).map(move |c| (10 * r + c) as f32))
+            .collect();
+        let map = Tensor::<1>::from_floats(map.as_slice(), &device).reshape([1, 1, 3, 4]);
+        let mut player = [0.0f32; 12];
+        player[2] = 1.0;
+        let player = Tensor::<1>::from_floats(player.as_slice(), &device).reshape([1, 1, 3, 4]);
+        let read: Vec<f32> = player_surroundings(map, player).into_data().try_to_vec().unwrap();
+        // Itself 2; north is past the edge (0); east 3; south 12; west 1.
+        assert_eq!(read, vec![2.0, 0.0, 3.0, 12.0, 1.0]);
+    }
+
+    #[test]
+    fn the_readout_gets_gradients_and_adds_weights() {
+        let device = Device::flex().autodiff();
+        let config = DrcConfig {
+            player_readout: true,
+            ..tiny(1, 2)
+        };
+        let missing = params_without_grad_in_trials(3, || {
+            let drc = config.init(&device).unwrap();
+            let out = drc.forward(random_states(2, &device));
+            let grads = (out.logits.sum() + out.q.powf_scalar(2.0).sum()).backward();
+            (drc, grads)
+        });
+        assert!(missing.is_empty(), "no gradient for {missing:?}");
+        let plain = DrcConfig::new(1, 2).init(&Device::flex()).unwrap();
+        let with = DrcConfig {
+            player_readout: true,
+            ..DrcConfig::new(1, 2)
+        }
+        .init(&Device::flex())
+        .unwrap();
+        assert!(with.num_params() > plain.num_params(), "the readout adds weights");
     }
 
     #[test]

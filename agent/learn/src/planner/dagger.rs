@@ -18,6 +18,7 @@
 use super::dataset::Dataset;
 use super::net::{Greedy, PlannerNet};
 use super::play::play_greedy;
+use super::symmetry::Symmetry;
 use super::teacher::{Label, Teacher};
 use crate::env::{eval_seed, train_seed};
 use crate::error::{Error, Result};
@@ -71,6 +72,9 @@ pub struct DaggerConfig {
     pub samples_per_insert: f64,
     /// Learner batch size (default 128).
     pub batch_size: usize,
+    /// Show the learner every sample through one of the grid's eight symmetries, drawn at
+    /// random (`planner::symmetry`; default false). Needs a square grid.
+    pub augment: bool,
     /// Adam learning rate (default 5e-4).
     pub lr: f64,
     /// Learner steps between greedy evaluations (raw argmax, [`Greedy::Any`]) on held-out
@@ -103,6 +107,7 @@ impl Default for DaggerConfig {
             min_dataset: 5_000,
             samples_per_insert: 4.0,
             batch_size: 128,
+            augment: false,
             lr: 5e-4,
             eval_every: 2_000,
             eval_levels: 200,
@@ -285,6 +290,13 @@ impl DaggerTrainer {
                     net_config.input_channels, net_config.actions
                 ),
                 reason: "the planner reads the 4-channel abstract state and emits the 5 actions",
+            });
+        }
+        if config.augment && net_config.grid[0] != net_config.grid[1] {
+            return Err(Error::Config {
+                field: "dagger.augment",
+                value: format!("grid {:?}", net_config.grid),
+                reason: "the grid's symmetries need a square grid",
             });
         }
         let log = RunLog::start(run, config.env_steps, config.progress)?;
@@ -493,6 +505,16 @@ impl DaggerTrainer {
             Vec::with_capacity(n * 5),
         );
         self.dataset.sample(&mut self.rng, n, &mut states, &mut targets);
+        if self.config.augment {
+            let cells = h * w * CHANNELS;
+            let mut image = vec![0u8; cells];
+            for (state, target) in states.chunks_mut(cells).zip(targets.chunks_mut(Action::COUNT)) {
+                let s = Symmetry::nth(self.rng.below(Symmetry::ALL.len()));
+                s.state(h, state, &mut image);
+                state.copy_from_slice(&image);
+                target.copy_from_slice(&s.distribution(target));
+            }
+        }
         let x = abstract_states(&states, n, h, w, &self.device)?;
         let t = Tensor::<2>::from_data(TensorData::new(targets.clone(), [n, Action::COUNT]), &self.device);
         let logits = self.model.forward(x).logits;

@@ -8,6 +8,7 @@ use crate::error::{Error, Result};
 use mujoban_levels::encoding::CHANNELS;
 use mujoban_levels::rules::{self, Outcome};
 use mujoban_levels::{Level, RewardConfig, State};
+use std::collections::HashSet;
 
 /// How one greedy attempt ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -20,6 +21,11 @@ pub struct PlayResult {
     pub pushes: u32,
     /// Undiscounted return under the env's default reward (`RewardConfig::default()`).
     pub reward: f32,
+    /// The position it ended in (on the padded grid the network played).
+    pub end: State,
+    /// It came back to a position it had been in: greedy play is deterministic, so from
+    /// there it would cycle for ever.
+    pub looped: bool,
 }
 
 /// Plays every level greedily (as `greedy` says) with `net`, `chunk` levels per batched
@@ -48,8 +54,11 @@ pub fn play_greedy(
                 steps: 0,
                 pushes: 0,
                 reward: 0.0,
+                end: *l.state(),
+                looped: false,
             })
             .collect();
+        let mut seen: Vec<HashSet<State>> = states.iter().map(|s| HashSet::from([*s])).collect();
         let cells = h * w * CHANNELS;
         let mut obs = vec![0u8; cells];
         for _ in 0..max_steps {
@@ -74,6 +83,8 @@ pub fn play_greedy(
                 out[i].steps += 1;
                 out[i].solved = rules::is_solved(grid, &states[i]);
                 out[i].reward += reward.reward(before, on(&states[i]), out[i].solved);
+                out[i].end = states[i];
+                out[i].looped |= !seen[i].insert(states[i]);
             }
         }
         results.extend(out);
