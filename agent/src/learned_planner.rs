@@ -1,14 +1,17 @@
 //! The learned planner in the physical world: the DRC of `mujoban-learn` choosing each next
-//! instruction greedily from the slot's abstract state (true or estimated), among the moves
-//! that change the position (`Greedy::Legal`). It is feed-forward (no memory between
-//! instructions), so replanning on a new state is just the next call.
+//! instruction greedily from the slot's abstract state (true or estimated), by one of the
+//! [`Greedy`] rules (`Safe` unless told otherwise). The network is feed-forward, so
+//! replanning on a new state is just the next call; the only memory is the set of positions
+//! the episode has met, which `Greedy::Fresh` and `Greedy::Safe` read.
 
 use crate::error::{Error, Result};
 use crate::planner::Planner;
 use mujoban_learn::planner::PlannerNet;
 use mujoban_learn::planner::net::{Greedy, argmax as choose_any, choose};
+use mujoban_levels::State;
 use mujoban_sim::ObsView;
 use mujoban_sim::instruction::Instruction;
+use std::collections::HashSet;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -16,6 +19,9 @@ use std::sync::Arc;
 #[derive(Clone)]
 pub struct LearnedPlanner {
     net: Arc<PlannerNet>,
+    greedy: Greedy,
+    /// The positions planned from since the last reset.
+    seen: HashSet<State>,
 }
 
 impl LearnedPlanner {
@@ -40,20 +46,34 @@ impl LearnedPlanner {
                 mujoban_levels::CHANNELS
             )));
         }
-        Ok(LearnedPlanner { net: Arc::new(net) })
+        Ok(LearnedPlanner {
+            net: Arc::new(net),
+            greedy: Greedy::default(),
+            seen: HashSet::new(),
+        })
+    }
+
+    /// The same planner reading its action by `greedy`.
+    pub fn with_greedy(self, greedy: Greedy) -> LearnedPlanner {
+        LearnedPlanner { greedy, ..self }
     }
 }
 
 impl Planner for LearnedPlanner {
-    fn reset(&mut self) {}
+    fn reset(&mut self) {
+        self.seen.clear();
+    }
 
     fn plan(&mut self, obs: &ObsView) -> Instruction {
-        let logits = self
+        let (logits, dead) = self
             .net
-            .logits(obs.abstract_state, 1)
+            .heads(obs.abstract_state, 1)
             .expect("the input shape was checked at load: 10x10x4 abstract states");
         match obs.abstract_view().decode() {
-            Some((grid, state)) => choose(&logits, &grid, &state, Greedy::Legal),
+            Some((grid, state)) => {
+                self.seen.insert(state);
+                choose(&logits, dead.as_deref(), &grid, &state, self.greedy, &self.seen)
+            }
             // Not a readable position (e.g. a perception estimate with two players).
             None => choose_any(&logits),
         }

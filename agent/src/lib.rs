@@ -45,5 +45,5 @@ pub use modular::ModularAgent;
 pub use oracle::OraclePlanner;
 pub use planner::Planner;
 pub use random::RandomAgent;
-pub use registry::{AgentSpec, ControllerKind, PerceptionKind, PlannerKind, build_agent};
+pub use registry::{AgentSpec, ControllerKind, PerceptionKind, PlannerKind, build_agent, build_agent_with};
 pub use scripted::{ScriptedConfig, ScriptedController};

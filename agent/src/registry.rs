@@ -14,6 +14,7 @@ use crate::oracle::OraclePlanner;
 use crate::perception::Perception;
 use crate::planner::Planner;
 use crate::scripted::ScriptedController;
+use mujoban_learn::planner::Greedy;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
@@ -148,9 +149,15 @@ impl FromStr for ControllerKind {
     }
 }
 
-/// Builds the agent `spec` names. A learned module that has no trained weights yet is
+/// Builds the agent `spec` names, its learned planner (if any) reading its action by the
+/// default rule ([`Greedy::Safe`]). A learned module that has no trained weights yet is
 /// [`Error::NotTrained`], naming the command that trains it.
 pub fn build_agent(spec: AgentSpec) -> Result<Box<dyn Agent>> {
+    build_agent_with(spec, Greedy::default())
+}
+
+/// [`build_agent`] with the learned planner reading its action by `planner_greedy`.
+pub fn build_agent_with(spec: AgentSpec, planner_greedy: Greedy) -> Result<Box<dyn Agent>> {
     if spec == AgentSpec::CLASSICAL {
         return Ok(Box::new(classical_agent()));
     }
@@ -161,7 +168,7 @@ pub fn build_agent(spec: AgentSpec) -> Result<Box<dyn Agent>> {
     let make_planner: Factory<dyn Planner> = match spec.planner {
         PlannerKind::Oracle => Box::new(|| Box::new(OraclePlanner::default())),
         PlannerKind::Learned => {
-            let planner = LearnedPlanner::load(&module_dir("planner"))?;
+            let planner = LearnedPlanner::load(&module_dir("planner"))?.with_greedy(planner_greedy);
             Box::new(move || Box::new(planner.clone()))
         }
     };

@@ -1,7 +1,8 @@
 //! Arguments shared by several subcommands, parsed into library values in one place.
 
 use anyhow::{Context, Result};
-use mujoban_agent::{Agent, AgentSpec, ControllerKind, PerceptionKind, PlannerKind, build_agent};
+use mujoban_agent::{Agent, AgentSpec, ControllerKind, PerceptionKind, PlannerKind, build_agent_with};
+use mujoban_learn::planner::Greedy;
 use mujoban_levels::BOXOBAN_DIR_VAR;
 use mujoban_sim::{EnvConfig, TimeLimit};
 use std::path::PathBuf;
@@ -23,6 +24,36 @@ pub struct AgentArgs {
     /// What executes instructions: `scripted` or `learned`.
     #[arg(long, default_value = "scripted")]
     controller: ControllerKind,
+    /// How a learned planner reads its action: `safe` (as `fresh`, first skipping moves the
+    /// network's dead head calls dead), `fresh` (the best move that moves something and
+    /// leads to a position the episode has not planned from), `legal` (the best move that
+    /// moves something) or `any` (the raw argmax).
+    #[arg(long, default_value = "safe")]
+    planner_greedy: GreedyArg,
+}
+
+/// A learned planner's decoding rule on the command line (`mujoban_learn::planner::Greedy`).
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum GreedyArg {
+    /// As `fresh`, first skipping the moves the network's dead head calls dead.
+    Safe,
+    /// The best move that changes the position and leads somewhere new in the attempt.
+    Fresh,
+    /// The best move that changes the position.
+    Legal,
+    /// The raw argmax.
+    Any,
+}
+
+impl From<GreedyArg> for Greedy {
+    fn from(g: GreedyArg) -> Self {
+        match g {
+            GreedyArg::Safe => Greedy::Safe,
+            GreedyArg::Fresh => Greedy::Fresh,
+            GreedyArg::Legal => Greedy::Legal,
+            GreedyArg::Any => Greedy::Any,
+        }
+    }
 }
 
 impl AgentArgs {
@@ -45,7 +76,7 @@ impl AgentArgs {
     /// Builds the agent.
     pub fn build(&self) -> Result<Box<dyn Agent>> {
         let spec = self.spec()?;
-        build_agent(spec).with_context(|| format!("building agent {spec}"))
+        build_agent_with(spec, self.planner_greedy.into()).with_context(|| format!("building agent {spec}"))
     }
 }
 

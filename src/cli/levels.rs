@@ -1,5 +1,6 @@
 //! `mujoban levels`: generate, solve and show Sokoban levels.
 
+use super::args::GreedyArg;
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use mujoban_levels::solver::{Outcome, Solver, SolverConfig};
@@ -13,24 +14,6 @@ use std::time::{Duration, Instant};
 pub struct Args {
     #[command(subcommand)]
     command: Command,
-}
-
-/// `--greedy` of `mujoban levels solve --planner learned`.
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-enum GreedyArg {
-    /// The best move that changes the position.
-    Legal,
-    /// The raw argmax.
-    Any,
-}
-
-impl From<GreedyArg> for mujoban_learn::planner::Greedy {
-    fn from(g: GreedyArg) -> Self {
-        match g {
-            GreedyArg::Legal => mujoban_learn::planner::Greedy::Legal,
-            GreedyArg::Any => mujoban_learn::planner::Greedy::Any,
-        }
-    }
 }
 
 /// Who plays the levels of `mujoban levels solve`.
@@ -79,9 +62,11 @@ enum Command {
         /// Step limit of a learned planner's attempt.
         #[arg(long, default_value_t = 120)]
         max_steps: u32,
-        /// How the learned planner's greedy action is read: `legal` (the best move that moves
-        /// something, as the agent acts) or `any` (the raw argmax of the five logits).
-        #[arg(long, default_value = "legal")]
+        /// How the learned planner's greedy action is read: `safe` (as the agent acts: as
+        /// `fresh`, first skipping moves the network's dead head calls dead), `fresh` (the
+        /// best move that moves something and leads to a position not met before in the
+        /// attempt), `legal` (the best move that moves something) or `any` (the raw argmax).
+        #[arg(long, default_value = "safe")]
         greedy: GreedyArg,
     },
     /// Print one level of a file.

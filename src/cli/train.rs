@@ -11,13 +11,17 @@ use std::path::{Path, PathBuf};
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 8] = [
+pub const PRESETS: [(&str, &str); 9] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
     (
         "planner-cpu-mpo",
         include_str!("../../presets/planner-cpu-mpo.toml"),
+    ),
+    (
+        "planner-cpu-dead",
+        include_str!("../../presets/planner-cpu-dead.toml"),
     ),
     ("planner-paper", include_str!("../../presets/planner-paper.toml")),
     (
@@ -41,7 +45,8 @@ const MODULES: [&str; 3] = ["controller", "planner", "perception"];
 #[derive(clap::Args)]
 pub struct Args {
     /// A learned module (`planner`, `controller`, `perception`) with `--preset`, or a task
-    /// preset by its full name (`point-mass`, `sokoban-easy`, `planner-cpu`, `planner-cpu-mpo`,
+    /// preset by its full name (`point-mass`, `sokoban-easy`, `planner-cpu`, `planner-cpu-dead`,
+    /// `planner-cpu-mpo`,
     /// `planner-paper`, `controller-cpu`, `perception-cpu`).
     #[arg(required_unless_present_any = ["config", "resume"])]
     target: Option<String>,

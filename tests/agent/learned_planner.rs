@@ -9,6 +9,7 @@ use mujoban_learn::planner::net::{Greedy, choose};
 use mujoban_levels::encoding::{ABSTRACT_LEN, encode};
 use mujoban_levels::{Difficulty, generate};
 use mujoban_sim::{EnvConfig, LevelSource, VecEnv};
+use std::collections::HashSet;
 
 #[test]
 fn learned_planner_sees_the_world_as_the_abstract_game_does() {
@@ -22,7 +23,7 @@ fn learned_planner_sees_the_world_as_the_abstract_game_does() {
     let net = PlannerNet::init(shape, 1).unwrap();
     let dir = std::env::temp_dir().join(format!("mujoban-planner-model-{}", std::process::id()));
     net.save(&dir).unwrap();
-    let mut planner = LearnedPlanner::load(&dir).unwrap();
+    let mut planner = LearnedPlanner::load(&dir).unwrap().with_greedy(Greedy::Legal);
     for (difficulty, seed) in [
         (Difficulty::Easy, 3),
         (Difficulty::Medium, 4),
@@ -46,7 +47,14 @@ fn learned_planner_sees_the_world_as_the_abstract_game_does() {
         encode(padded.grid(), padded.state(), &mut expected);
         assert_eq!(view.abstract_state, &expected[..], "difficulty {difficulty}");
         let logits = net.logits(&expected, 1).unwrap();
-        let want = choose(&logits, padded.grid(), padded.state(), Greedy::Legal);
+        let want = choose(
+            &logits,
+            None,
+            padded.grid(),
+            padded.state(),
+            Greedy::Legal,
+            &HashSet::new(),
+        );
         assert_eq!(planner.plan(&view), want, "difficulty {difficulty}");
     }
 }

@@ -78,7 +78,7 @@ fn the_learned_planner_plays_level_files() {
     };
     let net = PlannerNet::init(shape, 1).unwrap();
     net.save(&dir.join("model")).unwrap();
-    for greedy in ["legal", "any"] {
+    for greedy in ["safe", "fresh", "legal", "any"] {
         let played = mujoban(
             &[
                 "levels",
@@ -97,6 +97,10 @@ fn the_learned_planner_plays_level_files() {
         assert_eq!(text.matches("(solver: ").count(), 3, "{text}");
         assert!(
             text.contains("/3 solved") && text.contains("by the learned planner"),
+            "{text}"
+        );
+        assert!(
+            text.to_lowercase().contains(&format!("({greedy} greedy")),
             "{text}"
         );
     }

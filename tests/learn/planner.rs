@@ -80,7 +80,8 @@ fn checkpoint_contents(run: &RunDir, shape: &DrcConfig) -> (Vec<Vec<f32>>, Vec<u
 
 /// Interrupted by a stop request halfway and resumed in a fresh trainer, a DAgger run ends bit
 /// for bit where the uninterrupted run ends: network, dataset, generator, envs and counters.
-/// The run uses the `cpu` preset's player readout and symmetry augmentation.
+/// The run uses the `cpu` preset's player readout and symmetry augmentation, and the dead
+/// head of `cpu-dead` (its deadlock bits in the dataset).
 #[test]
 fn resumed_dagger_run_equals_uninterrupted_run() {
     let config = DaggerConfig {
@@ -89,6 +90,7 @@ fn resumed_dagger_run_equals_uninterrupted_run() {
     };
     let shape = DrcConfig {
         player_readout: true,
+        dead_head: true,
         ..tiny_net()
     };
     let whole = RunDir::create(scratch("whole")).unwrap();
@@ -139,6 +141,93 @@ fn resumed_dagger_run_equals_uninterrupted_run() {
     assert_eq!(state_a, state_b);
 }
 
+/// A DAgger run started from a cloned planner's folder (`init`) with a dead head added begins
+/// as that planner (the same policy logits), and its dead head learns which moves lead to a
+/// dead position: on the learner's samples it calls over 30% of the dead moves dead, and over
+/// half of the moves it calls dead are dead (a head that never calls a move dead has recall
+/// 0; one that always does has the positives' share as precision, a few percent here). A
+/// folder of another shape is refused.
+#[test]
+fn dagger_adds_a_dead_head_to_a_cloned_planner_and_it_learns_deadlocks() {
+    use mujoban_learn::run::{Metric, read_metrics};
+    let mut t = DaggerTrainer::new(easy_config(800), tiny_net(), None).unwrap();
+    t.run(u64::MAX, &StopFlag::new()).unwrap();
+    let clone_dir = scratch("dead-clone");
+    t.net().save(&clone_dir).unwrap();
+    let shape = DrcConfig {
+        dead_head: true,
+        ..tiny_net()
+    };
+    let config = DaggerConfig {
+        init: Some(clone_dir.clone()),
+        teacher_decay_steps: 0,
+        // Medium levels: four 7x7 boxes give deadlocks to learn.
+        difficulty: Difficulty::Medium,
+        max_steps: 60,
+        teacher_nodes: 50_000,
+        log_every: 25,
+        samples_per_insert: 4.0,
+        lr: 3e-3,
+        dead_weight: 5.0,
+        ..easy_config(8_000)
+    };
+    let run = RunDir::create(scratch("dead-run")).unwrap();
+    let mut t = DaggerTrainer::new(config.clone(), shape.clone(), Some(run.clone())).unwrap();
+    let states: Vec<u8> = (0..3)
+        .flat_map(|i| {
+            let level = generate(Difficulty::Medium, 700 + i)
+                .unwrap()
+                .padded(10, 10)
+                .unwrap();
+            let mut obs = vec![0u8; mujoban_levels::encoding::ABSTRACT_LEN];
+            mujoban_levels::encoding::encode(level.grid(), level.state(), &mut obs);
+            obs
+        })
+        .collect();
+    let clone = PlannerNet::load(&clone_dir).unwrap();
+    assert_eq!(
+        t.net().logits(&states, 3).unwrap(),
+        clone.logits(&states, 3).unwrap()
+    );
+    assert!(
+        clone.heads(&states, 3).unwrap().1.is_none(),
+        "the clone has no dead head"
+    );
+    assert_eq!(t.net().heads(&states, 3).unwrap().1.map(|d| d.len()), Some(15));
+    let counters = t.run(u64::MAX, &StopFlag::new()).unwrap();
+    drop(t);
+    let lines = read_metrics(&run.metrics()).unwrap();
+    let read = |m: Metric, line: &mujoban_learn::run::MetricsLine| line.values.get(&m).copied();
+    let last: Vec<_> = lines.iter().rev().take(4).collect();
+    let mean = |m: Metric| {
+        let v: Vec<f64> = last.iter().filter_map(|l| read(m, l)).collect();
+        v.iter().sum::<f64>() / v.len().max(1) as f64
+    };
+    let (recall, precision) = (mean(Metric::DeadRecall), mean(Metric::DeadPrecision));
+    let first_loss = lines.iter().find_map(|l| read(Metric::LossDead, l)).unwrap();
+    println!(
+        "dead head from a clone, difficulty 4: {} learner steps; loss {first_loss:.3} -> {:.3}, \
+         recall {recall:.3}, precision {precision:.3} (last 4 windows)",
+        counters.learner_steps,
+        mean(Metric::LossDead)
+    );
+    assert!(
+        recall > 0.3 && precision > 0.5,
+        "recall {recall:.3}, precision {precision:.3}"
+    );
+    assert!(mean(Metric::LossDead) < first_loss);
+    let other = DrcConfig {
+        hidden: 8,
+        dead_head: true,
+        ..tiny_net()
+    };
+    let e = DaggerTrainer::new(config, other, None)
+        .err()
+        .expect("another shape")
+        .to_string();
+    assert!(e.contains("another shape"), "{e}");
+}
+
 /// A saved model folder loads to the same policy, and greedy play gives the same result
 /// level by level whether levels are played one at a time or 7 at once.
 #[test]
@@ -153,7 +242,7 @@ fn model_folder_round_trips_and_batching_does_not_change_play() {
     let levels: Vec<Level> = (0..21)
         .map(|i| generate(Difficulty::Medium, 900 + i).unwrap())
         .collect();
-    for greedy in [Greedy::Any, Greedy::Legal] {
+    for greedy in [Greedy::Any, Greedy::Legal, Greedy::Fresh, Greedy::Safe] {
         let one_by_one: Vec<_> = levels
             .iter()
             .flat_map(|l| play_greedy(&net, std::slice::from_ref(l), 40, 1, greedy).unwrap())

@@ -20,4 +20,4 @@ pub use dagger::{DaggerConfig, DaggerCounters, DaggerTrainer, GreedyEval, evalua
 pub use mpo::PlannerMpoConfig;
 pub use net::{Greedy, PlannerNet};
 pub use play::{PlayResult, play_greedy};
-pub use teacher::{Label, Teacher};
+pub use teacher::{Deadlocks, Label, Teacher};

@@ -224,8 +224,12 @@ fn train_planner(
             reason: "the planner task trains with [task.dagger]; MPO is the planner-mpo task (presets planner-cpu-mpo, planner-paper)",
         });
     }
-    // The untrained network of this seed, for the "before" figure (also on resume).
-    let untrained = PlannerNet::init(net.clone(), dagger.seed)?;
+    // The network the run starts from, for the "before" figure (also on resume): the
+    // `dagger.init` folder's, or the untrained network of this seed.
+    let untrained = match &dagger.init {
+        Some(dir) => PlannerNet::load(dir)?,
+        None => PlannerNet::init(net.clone(), dagger.seed)?,
+    };
     let mut trainer = if resume {
         DaggerTrainer::resume(dagger.clone(), net.clone(), run.clone())?
     } else {

@@ -44,6 +44,10 @@ pub struct DrcConfig {
     /// must learn each player position apart; this readout gives it the player's surroundings
     /// at one place whatever the position.
     pub player_readout: bool,
+    /// A third head beside policy and Q: per action, the logit of "this move leads to a
+    /// position with no solution" (a deadlock), learned from the solver's answers (default
+    /// false, the paper's DRC).
+    pub dead_head: bool,
 }
 
 impl Default for DrcConfig {
@@ -58,6 +62,7 @@ impl Default for DrcConfig {
             fc: 256,
             actions: Action::COUNT,
             player_readout: false,
+            dead_head: false,
         }
     }
 }
@@ -140,6 +145,9 @@ impl DrcConfig {
             }),
             policy: LinearConfig::new(self.fc, self.actions).init(device),
             q: LinearConfig::new(self.fc, self.actions).init(device),
+            dead: self
+                .dead_head
+                .then(|| LinearConfig::new(self.fc, self.actions).init(device)),
             ticks: self.ticks,
         })
     }
@@ -162,6 +170,8 @@ pub struct DrcOutput {
     pub logits: Tensor<2>,
     /// Q-value of each action, `[B, actions]`.
     pub q: Tensor<2>,
+    /// Deadlock logits of each action, `[B, actions]` (with `dead_head` only).
+    pub dead: Option<Tensor<2>>,
 }
 
 /// The DRC(D, N) network built by [`DrcConfig::init`].
@@ -176,10 +186,21 @@ pub struct Drc {
     readout: Option<Linear>,
     policy: Linear,
     q: Linear,
+    dead: Option<Linear>,
     ticks: usize,
 }
 
 impl Drc {
+    /// This network with a freshly initialised dead head if it has none (the rest
+    /// unchanged): a trained DRC without one gets one to learn.
+    pub fn with_dead_head(mut self, device: &Device) -> Drc {
+        if self.dead.is_none() {
+            let [fc, actions] = self.policy.weight.dims();
+            self.dead = Some(LinearConfig::new(fc, actions).init(device));
+        }
+        self
+    }
+
     /// The trainable initial state, repeated for `batch` inputs.
     pub fn initial_state(&self, batch: usize) -> DrcState {
         let expand = |p: &Param<Tensor<3>>| {
@@ -253,7 +274,8 @@ impl Drc {
         let x = relu(x);
         let output = DrcOutput {
             logits: self.policy.forward(x.clone()),
-            q: self.q.forward(x),
+            q: self.q.forward(x.clone()),
+            dead: self.dead.as_ref().map(|head| head.forward(x)),
         };
         (output, DrcState { layers })
     }
@@ -392,6 +414,34 @@ mod tests {
         .init(&Device::flex())
         .unwrap();
         assert!(with.num_params() > plain.num_params(), "the readout adds weights");
+    }
+
+    #[test]
+    fn the_dead_head_has_one_logit_per_action_and_gets_gradients() {
+        let device = Device::flex().autodiff();
+        let config = DrcConfig {
+            dead_head: true,
+            ..tiny(1, 2)
+        };
+        let missing = params_without_grad_in_trials(3, || {
+            let drc = config.init(&device).unwrap();
+            let out = drc.forward(random_states(2, &device));
+            let dead = out.dead.expect("a dead head");
+            assert_eq!(dead.dims(), [2, Action::ALL.len()]);
+            let grads = (out.logits.sum() + out.q.powf_scalar(2.0).sum() + dead.sum()).backward();
+            (drc, grads)
+        });
+        assert!(missing.is_empty(), "no gradient for {missing:?}");
+        // Attaching one to a network without it keeps every other output.
+        let plain = tiny(1, 2).init(&Device::flex()).unwrap();
+        assert!(plain.forward(random_states(1, &Device::flex())).dead.is_none());
+        let x = random_states(2, &Device::flex());
+        let before = plain.forward(x.clone()).logits;
+        let with = plain.with_dead_head(&Device::flex());
+        let out = with.forward(x);
+        let diff: f32 = (before - out.logits).abs().max().into_scalar();
+        assert_eq!(diff, 0.0, "the policy moved");
+        assert!(out.dead.is_some());
     }
 
     #[test]

@@ -9,7 +9,11 @@
 //! move). An episode ends when the level is solved, at `max_steps`, or when the teacher finds
 //! the position unsolvable (a deadlock). The learner minimises the cross-entropy of the DRC's
 //! policy against the labels on uniform samples of the dataset, `samples_per_insert` samples
-//! per inserted label.
+//! per inserted label. A network with a dead head (`drc.dead_head`) also learns, per move,
+//! whether the move leads to a dead position, from the same questions' answers
+//! (`dead_weight` x a binary cross-entropy over the moves whose fate the teacher knows). A
+//! run may start from a trained model folder (`init`), e.g. to give the shipped planner a
+//! dead head.
 //!
 //! The loop is single-threaded and decides between acting and learning from counters only,
 //! so a run is a function of its seed; a checkpoint holds the network, the optimiser, the
@@ -19,7 +23,7 @@ use super::dataset::Dataset;
 use super::net::{Greedy, PlannerNet};
 use super::play::play_greedy;
 use super::symmetry::Symmetry;
-use super::teacher::{Label, Teacher};
+use super::teacher::{Deadlocks, Label, Teacher};
 use crate::env::{eval_seed, train_seed};
 use crate::error::{Error, Result};
 use crate::nn::input::abstract_states;
@@ -90,6 +94,13 @@ pub struct DaggerConfig {
     pub keep_checkpoints: usize,
     /// Show a progress bar (default true).
     pub progress: bool,
+    /// Weight of the dead head's loss beside the imitation loss (default 1; only with
+    /// `drc.dead_head`).
+    pub dead_weight: f64,
+    /// A model folder (`net.toml` + `weights.bpk`) to start from instead of a fresh network
+    /// (default none). Its shape must be `[task.net]`'s, except that a network without a dead
+    /// head gets a new one when `[task.net]` asks for it.
+    pub init: Option<std::path::PathBuf>,
 }
 
 impl Default for DaggerConfig {
@@ -115,6 +126,8 @@ impl Default for DaggerConfig {
             checkpoint_minutes: 5.0,
             keep_checkpoints: 2,
             progress: true,
+            dead_weight: 1.0,
+            init: None,
         }
     }
 }
@@ -140,6 +153,13 @@ impl DaggerConfig {
                     reason: "must be positive",
                 });
             }
+        }
+        if !(self.dead_weight.is_finite() && self.dead_weight >= 0.0) {
+            return Err(Error::Config {
+                field: "dagger.dead_weight",
+                value: self.dead_weight.to_string(),
+                reason: "must be finite and >= 0",
+            });
         }
         let unit = [("dagger.explore", self.explore)];
         for (field, v) in unit {
@@ -201,6 +221,11 @@ struct Window {
     loss: f64,
     agreement: f64,
     learner: u64,
+    #[serde(default)]
+    loss_dead: f64,
+    /// Moves the teacher knows dead / those the head called dead / both.
+    #[serde(default)]
+    dead: [u64; 3],
     #[serde(flatten)]
     mark: LineMark,
 }
@@ -304,7 +329,10 @@ impl DaggerTrainer {
         let model = seeded_init(
             &device,
             config.seed,
-            || net_config.init(&device),
+            || match &config.init {
+                None => net_config.init(&device),
+                Some(dir) => start_from(dir, &net_config, &device),
+            },
             |m, touch| m.visit(touch),
         )?;
         let [h, w] = net_config.grid;
@@ -460,7 +488,7 @@ impl DaggerTrainer {
             }
             let u: f64 = self.rng.random();
             let action = match label {
-                Label::Actions(p) if u < beta => {
+                Label::Actions(p, _) if u < beta => {
                     let mut x: f32 = self.rng.random();
                     let mut pick = label.best().expect("a label with actions");
                     for (a, &pa) in Action::ALL.iter().zip(&p) {
@@ -475,8 +503,9 @@ impl DaggerTrainer {
                 _ if u < beta + (1.0 - beta) * self.config.explore => Action::ALL[self.rng.below(4)],
                 _ => student[slot],
             };
-            if let Label::Actions(p) = label {
-                self.dataset.push(&obs[slot * cells..(slot + 1) * cells], p)?;
+            if let Label::Actions(p, deadlocks) = label {
+                self.dataset
+                    .push(&obs[slot * cells..(slot + 1) * cells], p, deadlocks)?;
             }
             let step = self.envs[slot].step(action);
             self.counters.env_steps += 1;
@@ -500,31 +529,66 @@ impl DaggerTrainer {
     fn learn(&mut self) -> Result<()> {
         let n = self.config.batch_size;
         let [h, w] = self.net_config.grid;
-        let (mut states, mut targets) = (
+        let (mut states, mut targets, mut deadlocks) = (
             Vec::with_capacity(n * h * w * CHANNELS),
             Vec::with_capacity(n * 5),
+            Vec::with_capacity(n),
         );
-        self.dataset.sample(&mut self.rng, n, &mut states, &mut targets);
+        self.dataset
+            .sample(&mut self.rng, n, &mut states, &mut targets, &mut deadlocks);
         if self.config.augment {
             let cells = h * w * CHANNELS;
             let mut image = vec![0u8; cells];
-            for (state, target) in states.chunks_mut(cells).zip(targets.chunks_mut(Action::COUNT)) {
+            for ((state, target), dead) in states
+                .chunks_mut(cells)
+                .zip(targets.chunks_mut(Action::COUNT))
+                .zip(deadlocks.iter_mut())
+            {
                 let s = Symmetry::nth(self.rng.below(Symmetry::ALL.len()));
                 s.state(h, state, &mut image);
                 state.copy_from_slice(&image);
                 target.copy_from_slice(&s.distribution(target));
+                *dead = s.deadlocks(*dead);
             }
         }
         let x = abstract_states(&states, n, h, w, &self.device)?;
         let t = Tensor::<2>::from_data(TensorData::new(targets.clone(), [n, Action::COUNT]), &self.device);
-        let logits = self.model.forward(x).logits;
+        let out = self.model.forward(x);
+        let logits = out.logits;
         let logp = log_softmax(logits.clone(), 1);
-        let loss = (t * logp).sum_dim(1).mean().neg();
+        let imitation = (t * logp).sum_dim(1).mean().neg();
+        let mut loss = imitation.clone();
+        let mut dead_logits = None;
+        if let Some(dead) = out.dead {
+            let (y, mask) = dead_targets(&deadlocks, &self.device);
+            let known = mask.clone().sum().clamp_min(1.0);
+            // Binary cross-entropy with logits z: softplus(z) - y z over the known moves, with
+            // softplus(z) = max(z, 0) + ln(1 + e^-|z|) (no overflow for large |z|).
+            let softplus = dead.clone().clamp_min(0.0) + dead.clone().abs().neg().exp().log1p();
+            let bce = ((softplus - dead.clone() * y) * mask).sum() / known;
+            let value: f32 = bce.clone().into_scalar();
+            self.window.loss_dead += value as f64;
+            loss = loss + bce * self.config.dead_weight;
+            dead_logits = Some(dead);
+        }
         let grads = loss.backward();
         let grads = GradientsParams::from_grads(grads, &self.model);
         self.model = self.opt.step(self.config.lr, self.model.clone(), grads);
-        let loss = loss.into_data().try_to_vec::<f32>().expect("float loss")[0] as f64;
+        let loss = imitation.into_data().try_to_vec::<f32>().expect("float loss")[0] as f64;
         let logits = logits.into_data().try_to_vec::<f32>().expect("float logits");
+        if let Some(dead) = dead_logits {
+            let dead = dead.into_data().try_to_vec::<f32>().expect("float logits");
+            for (z, d) in dead.chunks(Action::COUNT).zip(&deadlocks) {
+                for a in Action::ALL {
+                    if d.is_known(a) {
+                        let (truth, called) = (d.is_dead(a), z[a.index()] > 0.0);
+                        self.window.dead[0] += truth as u64;
+                        self.window.dead[1] += called as u64;
+                        self.window.dead[2] += (truth && called) as u64;
+                    }
+                }
+            }
+        }
         let agree = logits
             .chunks(Action::COUNT)
             .zip(targets.chunks(Action::COUNT))
@@ -575,6 +639,16 @@ impl DaggerTrainer {
         if w.learner > 0 {
             v.insert(Metric::LossImitation, w.loss / w.learner as f64);
             v.insert(Metric::TeacherAgreement, w.agreement / w.learner as f64);
+            if self.net_config.dead_head {
+                v.insert(Metric::LossDead, w.loss_dead / w.learner as f64);
+                let [truth, called, both] = w.dead.map(|c| c as f64);
+                if truth > 0.0 {
+                    v.insert(Metric::DeadRecall, both / truth);
+                }
+                if called > 0.0 {
+                    v.insert(Metric::DeadPrecision, both / called);
+                }
+            }
         }
         if let Some(e) = eval {
             v.insert(Metric::EvalSuccess, e.solved);
@@ -626,6 +700,44 @@ impl DaggerTrainer {
         c.commit(self.config.keep_checkpoints)?;
         Ok(())
     }
+}
+
+/// The network of the model folder `dir`, which must have `shape`'s shape up to the dead
+/// head; given a fresh dead head if `shape` has one and the folder's network does not.
+fn start_from(dir: &std::path::Path, shape: &DrcConfig, device: &Device) -> Result<Drc> {
+    let saved: DrcConfig = crate::run::load_config(dir)?;
+    if (DrcConfig {
+        dead_head: shape.dead_head,
+        ..saved.clone()
+    }) != *shape
+        || (saved.dead_head && !shape.dead_head)
+    {
+        return Err(Error::Config {
+            field: "dagger.init",
+            value: dir.display().to_string(),
+            reason: "holds a network of another shape than [task.net] (a dead head may only be added)",
+        });
+    }
+    let drc = crate::run::load_weights(dir, saved.init(device)?)?;
+    Ok(if shape.dead_head {
+        drc.with_dead_head(device)
+    } else {
+        drc
+    })
+}
+
+/// The dead head's targets and mask `[B, actions]`: 1 where the move is known dead, and 1
+/// where its fate is known.
+fn dead_targets(deadlocks: &[Deadlocks], device: &Device) -> (Tensor<2>, Tensor<2>) {
+    let n = deadlocks.len();
+    let bits = |f: fn(&Deadlocks, Action) -> bool| {
+        let v: Vec<f32> = deadlocks
+            .iter()
+            .flat_map(|d| Action::ALL.map(|a| f(d, a) as u8 as f32))
+            .collect();
+        Tensor::<2>::from_data(TensorData::new(v, [n, Action::COUNT]), device)
+    };
+    (bits(Deadlocks::is_dead), bits(Deadlocks::is_known))
 }
 
 impl TrainingLoop for DaggerTrainer {

@@ -9,6 +9,7 @@ use burn::prelude::*;
 use mujoban_levels::rules::{self, Outcome};
 use mujoban_levels::{Action, Grid, State};
 use serde::{Deserialize, Serialize};
+use std::collections::HashSet;
 use std::path::Path;
 
 pub use crate::run::{NET_FILE, WEIGHTS_FILE};
@@ -76,6 +77,16 @@ impl PlannerNet {
             .expect("float logits"))
     }
 
+    /// Policy logits and, if the network has a dead head, its deadlock logits, both flattened
+    /// `[B * 5]` in `Action::ALL` order (see [`PlannerNet::logits`]).
+    pub fn heads(&self, states: &[u8], batch: usize) -> Result<(Vec<f32>, Option<Vec<f32>>)> {
+        let [h, w] = self.config.grid;
+        let x = abstract_states(states, batch, h, w, &self.device)?;
+        let out = self.drc.forward(x);
+        let read = |t: Tensor<2>| t.into_data().try_to_vec::<f32>().expect("float logits");
+        Ok((read(out.logits), out.dead.map(read)))
+    }
+
     /// The greedy action of each of `batch` states (see [`PlannerNet::logits`]).
     pub fn greedy(&self, states: &[u8], batch: usize) -> Result<Vec<Action>> {
         let logits = self.logits(states, batch)?;
@@ -90,31 +101,64 @@ pub enum Greedy {
     /// The largest of the five logits, whatever it does (the raw policy).
     Any,
     /// The largest logit among the moves that change the position: moves into a wall or
-    /// against an immovable box, and stay, are skipped (stay only if nothing moves). The
-    /// shipped planner acts this way; it needs only the abstract state the planner reads.
-    #[default]
+    /// against an immovable box, and stay, are skipped (stay only if nothing moves). It
+    /// needs only the abstract state the planner reads.
     Legal,
+    /// As [`Greedy::Legal`], but a move back into a position this attempt has already been
+    /// in is skipped while another move leads somewhere new; if every move leads back, the
+    /// rule is [`Greedy::Legal`]'s. The network is feed-forward, so without this a position
+    /// met twice repeats for ever. A hand-written rule on top of the network (it needs the
+    /// attempt's history), not something the network learned; the paper's planner has no
+    /// such rule.
+    Fresh,
+    /// As [`Greedy::Fresh`], but first skipping the moves the network's own dead head calls
+    /// dead (deadlock logit above 0) while a move it does not call dead exists. Among the
+    /// moves not called dead a new position is preferred, then any; if every move is called
+    /// dead, the rule is `Fresh`'s. Without a dead head it is `Fresh`. The agents' learned
+    /// planner acts this way unless told otherwise.
+    #[default]
+    Safe,
 }
 
-/// The greedy action of one row of logits on the position `state` of `grid`.
-pub fn choose(logits: &[f32], grid: &Grid, state: &State, greedy: Greedy) -> Action {
-    match greedy {
-        Greedy::Any => argmax(logits),
-        Greedy::Legal => {
-            let mut best: Option<Action> = None;
-            for action in Action::ALL {
-                let mut next = *state;
-                let moves = !matches!(
-                    rules::apply(grid, &mut next, action),
-                    Outcome::Stayed | Outcome::Blocked
-                );
-                if moves && best.is_none_or(|b| logits[action.index()] > logits[b.index()]) {
-                    best = Some(action);
-                }
-            }
-            best.unwrap_or(Action::Stay)
+/// The greedy action of one row of policy logits on the position `state` of `grid`. `dead`
+/// is the row's deadlock logits, if the network has a dead head; only [`Greedy::Safe`] reads
+/// it. `seen` holds the positions this attempt has been in; only `Fresh` and `Safe` read it.
+pub fn choose(
+    logits: &[f32],
+    dead: Option<&[f32]>,
+    grid: &Grid,
+    state: &State,
+    greedy: Greedy,
+    seen: &HashSet<State>,
+) -> Action {
+    if greedy == Greedy::Any {
+        return argmax(logits);
+    }
+    let remembers = matches!(greedy, Greedy::Fresh | Greedy::Safe);
+    let avoids_dead = greedy == Greedy::Safe;
+    // Each moving action's rank: (not called dead, new, logit), compared in that order.
+    let mut best: Option<(bool, bool, Action)> = None;
+    for action in Action::ALL {
+        let mut next = *state;
+        if matches!(
+            rules::apply(grid, &mut next, action),
+            Outcome::Stayed | Outcome::Blocked
+        ) {
+            continue;
+        }
+        let safe = !(avoids_dead && dead.is_some_and(|d| d[action.index()] > 0.0));
+        let new = remembers && !seen.contains(&next);
+        let better = best.is_none_or(|(s, n, b)| {
+            (safe, new)
+                .cmp(&(s, n))
+                .then(logits[action.index()].total_cmp(&logits[b.index()]))
+                .is_gt()
+        });
+        if better {
+            best = Some((safe, new, action));
         }
     }
+    best.map_or(Action::Stay, |(_, _, a)| a)
 }
 
 /// The action of the largest logit (the first on ties).
@@ -140,14 +184,50 @@ mod tests {
         let (g, s) = (level.grid(), level.state());
         // Logits in N, E, S, W, stay order: the raw argmax is stay, then East, then North.
         let logits = [2.0, 3.0, 0.5, 1.0, 4.0];
-        assert_eq!(choose(&logits, g, s, Greedy::Any), Action::Stay);
-        assert_eq!(choose(&logits, g, s, Greedy::Legal), Action::North);
+        let none = HashSet::new();
+        assert_eq!(choose(&logits, None, g, s, Greedy::Any, &none), Action::Stay);
+        assert_eq!(choose(&logits, None, g, s, Greedy::Legal, &none), Action::North);
+        assert_eq!(choose(&logits, None, g, s, Greedy::Fresh, &none), Action::North);
         let walled: Level = "#####\n#@$.#\n#####\n".parse().unwrap();
         let logits = [5.0, 0.0, 4.0, 3.0, 1.0];
         assert_eq!(
-            choose(&logits, walled.grid(), walled.state(), Greedy::Legal),
+            choose(&logits, None, walled.grid(), walled.state(), Greedy::Legal, &none),
             Action::East,
             "north, south and west are walls"
+        );
+    }
+
+    #[test]
+    fn fresh_greedy_skips_moves_back_into_positions_already_met() {
+        let level: Level = "#######\n#     #\n# @$. #\n#     #\n#######\n".parse().unwrap();
+        let (g, s) = (level.grid(), *level.state());
+        // The network prefers North, then West, then East.
+        let logits = [3.0, 1.0, 0.0, 2.0, 0.0];
+        let after = |a: Action| {
+            let mut next = s;
+            rules::apply(g, &mut next, a);
+            next
+        };
+        let mut seen = HashSet::from([s]);
+        assert_eq!(choose(&logits, None, g, &s, Greedy::Fresh, &seen), Action::North);
+        seen.insert(after(Action::North));
+        assert_eq!(
+            choose(&logits, None, g, &s, Greedy::Fresh, &seen),
+            Action::West,
+            "North was met"
+        );
+        assert_eq!(
+            choose(&logits, None, g, &s, Greedy::Legal, &seen),
+            Action::North,
+            "Legal has no memory"
+        );
+        for a in Action::ALL {
+            seen.insert(after(a));
+        }
+        assert_eq!(
+            choose(&logits, None, g, &s, Greedy::Fresh, &seen),
+            Action::North,
+            "every move leads back: Legal's choice"
         );
     }
 }

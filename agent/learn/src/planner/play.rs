@@ -71,10 +71,12 @@ pub fn play_greedy(
                 mujoban_levels::encoding::encode(group[i].grid(), &states[i], &mut obs);
                 batch.extend_from_slice(&obs);
             }
-            let logits = net.logits(&batch, live.len())?;
-            for (&i, row) in live.iter().zip(logits.chunks(mujoban_levels::Action::COUNT)) {
+            let (logits, dead) = net.heads(&batch, live.len())?;
+            let n = mujoban_levels::Action::COUNT;
+            for (k, (&i, row)) in live.iter().zip(logits.chunks(n)).enumerate() {
                 let grid = group[i].grid();
-                let action = choose(row, grid, &states[i], greedy);
+                let dead = dead.as_ref().map(|d| &d[k * n..(k + 1) * n]);
+                let action = choose(row, dead, grid, &states[i], greedy, &seen[i]);
                 let on = |s: &State| s.boxes.and(grid.targets()).len();
                 let before = on(&states[i]);
                 if let Outcome::Pushed { .. } = rules::apply(grid, &mut states[i], action) {

@@ -3,6 +3,7 @@
 //! so a labelled position seen through a symmetry is another correctly labelled position: the
 //! DAgger learner draws one at random for every sample (`dagger.augment`).
 
+use super::teacher::Deadlocks;
 use mujoban_levels::encoding::CHANNELS;
 use mujoban_levels::{Action, Direction};
 
@@ -93,6 +94,17 @@ impl Symmetry {
         }
         out
     }
+
+    /// The image of a move's deadlock bits: the bits of `a` move to `self.action(a)`.
+    pub fn deadlocks(self, d: Deadlocks) -> Deadlocks {
+        let mut out = Deadlocks::default();
+        for a in Action::ALL {
+            let to = self.action(a).index();
+            out.known |= (d.is_known(a) as u8) << to;
+            out.dead |= (d.is_dead(a) as u8) << to;
+        }
+        out
+    }
 }
 
 #[cfg(test)]
@@ -151,7 +163,7 @@ mod tests {
         let label = |bytes: &[u8]| {
             let (grid, state) = AbstractView::new(bytes, n, n).unwrap().decode().unwrap();
             match teacher.label(&Solver::new(&grid), &state) {
-                Label::Actions(p) => p,
+                Label::Actions(p, d) => (p, d),
                 other => panic!("{other:?}"),
             }
         };
@@ -159,7 +171,11 @@ mod tests {
         let mut dst = vec![0u8; src.len()];
         for s in Symmetry::ALL {
             s.state(n, &src, &mut dst);
-            assert_eq!(label(&dst), s.distribution(&original), "{s:?}");
+            assert_eq!(
+                label(&dst),
+                (s.distribution(&original.0), s.deadlocks(original.1)),
+                "{s:?}"
+            );
         }
     }
 }

@@ -58,6 +58,12 @@ pub enum Metric {
     TeacherShare,
     /// Share of finished training episodes that ended in a deadlock (no solution left).
     Deadlock,
+    /// The planner's dead head: binary cross-entropy against the teacher's deadlock bits.
+    LossDead,
+    /// The dead head: share of the moves the teacher knows to be dead that it calls dead.
+    DeadRecall,
+    /// The dead head: share of the moves it calls dead that the teacher knows to be dead.
+    DeadPrecision,
     /// The controller's DAgger run: the student's instructions completed over those issued,
     /// both counted within the logging window (so a window can exceed 1 when instructions
     /// issued in an earlier window complete in it).
@@ -86,7 +92,7 @@ pub enum Metric {
 
 impl Metric {
     /// Every metric, in the order plots draw them.
-    pub const ALL: [Metric; 35] = [
+    pub const ALL: [Metric; 38] = [
         Metric::EpisodeReturn,
         Metric::EpisodeLength,
         Metric::Success,
@@ -111,6 +117,9 @@ impl Metric {
         Metric::TeacherAgreement,
         Metric::TeacherShare,
         Metric::Deadlock,
+        Metric::LossDead,
+        Metric::DeadRecall,
+        Metric::DeadPrecision,
         Metric::InstructionCompletion,
         Metric::InstructionSteps,
         Metric::LossCompletion,
@@ -151,6 +160,9 @@ impl Metric {
             Metric::TeacherAgreement => "teacher_agreement",
             Metric::TeacherShare => "teacher_share",
             Metric::Deadlock => "deadlock",
+            Metric::LossDead => "loss_dead",
+            Metric::DeadRecall => "dead_recall",
+            Metric::DeadPrecision => "dead_precision",
             Metric::InstructionCompletion => "instruction_completion",
             Metric::InstructionSteps => "instruction_steps",
             Metric::LossCompletion => "loss_completion",
