@@ -19,11 +19,17 @@
 //! so a run is a function of its seed; a checkpoint holds the network, the optimiser, the
 //! dataset, the generator, the envs and the counters, so a resumed run continues bit for bit.
 
+mod config;
+mod dead;
+
+pub use config::DaggerConfig;
+use dead::{DeadCounts, dead_loss};
+
 use super::dataset::Dataset;
 use super::net::{Greedy, PlannerNet};
 use super::play::play_greedy;
 use super::symmetry::Symmetry;
-use super::teacher::{Deadlocks, Label, Teacher};
+use super::teacher::{Label, Teacher};
 use crate::env::{eval_seed, train_seed};
 use crate::error::{Error, Result};
 use crate::nn::input::abstract_states;
@@ -44,158 +50,6 @@ use mujoban_levels::{Action, Difficulty, Level, SokobanEnv, SokobanEnvConfig};
 use rand::Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-
-/// Settings of the DAgger stage; every field has a default.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct DaggerConfig {
-    /// Seed of the network's initialisation, the training levels and every random choice
-    /// (default 1).
-    pub seed: u64,
-    /// Difficulty of the generated training levels (default Hard, the paper's distribution).
-    pub difficulty: Difficulty,
-    /// Levels played at once (default 64).
-    pub envs: usize,
-    /// Step limit of an episode, planner steps (default 120, as Boxoban).
-    pub max_steps: u32,
-    /// Env steps of the stage (default 2,000,000).
-    pub env_steps: u64,
-    /// Push states the teacher may expand per question (default 200,000; a node budget, so
-    /// labels never depend on the machine's speed).
-    pub teacher_nodes: usize,
-    /// Env steps over which beta, the teacher's share of executed actions, falls linearly from
-    /// 1 to 0 (default 200,000).
-    pub teacher_decay_steps: u64,
-    /// Share of the student's steps replaced by a random move (default 0.05).
-    pub explore: f64,
-    /// Labels kept (the oldest are overwritten; default 1,000,000).
-    pub dataset_capacity: usize,
-    /// Labels collected before the first learner step (default 5,000).
-    pub min_dataset: usize,
-    /// Learner samples per inserted label (default 4).
-    pub samples_per_insert: f64,
-    /// Learner batch size (default 128).
-    pub batch_size: usize,
-    /// Show the learner every sample through one of the grid's eight symmetries, drawn at
-    /// random (`planner::symmetry`; default false). Needs a square grid.
-    pub augment: bool,
-    /// Adam learning rate (default 5e-4).
-    pub lr: f64,
-    /// Learner steps between greedy evaluations (raw argmax, [`Greedy::Any`]) on held-out
-    /// levels (default 2,000).
-    pub eval_every: u64,
-    /// Held-out levels of each evaluation (evaluation seeds, bit 63 set; default 200).
-    pub eval_levels: usize,
-    /// Learner steps between metrics lines (default 100).
-    pub log_every: u64,
-    /// Minutes between checkpoints (default 5).
-    pub checkpoint_minutes: f64,
-    /// Checkpoints kept (default 2).
-    pub keep_checkpoints: usize,
-    /// Show a progress bar (default true).
-    pub progress: bool,
-    /// Weight of the dead head's loss beside the imitation loss (default 1; only with
-    /// `drc.dead_head`).
-    pub dead_weight: f64,
-    /// A model folder (`net.toml` + `weights.bpk`) to start from instead of a fresh network
-    /// (default none). Its shape must be `[task.net]`'s, except that a network without a dead
-    /// head gets a new one when `[task.net]` asks for it.
-    pub init: Option<std::path::PathBuf>,
-}
-
-impl Default for DaggerConfig {
-    fn default() -> Self {
-        DaggerConfig {
-            seed: 1,
-            difficulty: Difficulty::Hard,
-            envs: 64,
-            max_steps: 120,
-            env_steps: 2_000_000,
-            teacher_nodes: 200_000,
-            teacher_decay_steps: 200_000,
-            explore: 0.05,
-            dataset_capacity: 1_000_000,
-            min_dataset: 5_000,
-            samples_per_insert: 4.0,
-            batch_size: 128,
-            augment: false,
-            lr: 5e-4,
-            eval_every: 2_000,
-            eval_levels: 200,
-            log_every: 100,
-            checkpoint_minutes: 5.0,
-            keep_checkpoints: 2,
-            progress: true,
-            dead_weight: 1.0,
-            init: None,
-        }
-    }
-}
-
-impl DaggerConfig {
-    /// Checks ranges.
-    pub fn validate(&self) -> Result<()> {
-        let positive = [
-            ("dagger.envs", self.envs as u64),
-            ("dagger.max_steps", self.max_steps as u64),
-            ("dagger.teacher_nodes", self.teacher_nodes as u64),
-            ("dagger.dataset_capacity", self.dataset_capacity as u64),
-            ("dagger.batch_size", self.batch_size as u64),
-            ("dagger.eval_every", self.eval_every),
-            ("dagger.log_every", self.log_every),
-            ("dagger.keep_checkpoints", self.keep_checkpoints as u64),
-        ];
-        for (field, v) in positive {
-            if v == 0 {
-                return Err(Error::Config {
-                    field,
-                    value: "0".into(),
-                    reason: "must be positive",
-                });
-            }
-        }
-        if !(self.dead_weight.is_finite() && self.dead_weight >= 0.0) {
-            return Err(Error::Config {
-                field: "dagger.dead_weight",
-                value: self.dead_weight.to_string(),
-                reason: "must be finite and >= 0",
-            });
-        }
-        let unit = [("dagger.explore", self.explore)];
-        for (field, v) in unit {
-            if !(0.0..=1.0).contains(&v) {
-                return Err(Error::Config {
-                    field,
-                    value: v.to_string(),
-                    reason: "must be in [0, 1]",
-                });
-            }
-        }
-        let pos = [
-            ("dagger.samples_per_insert", self.samples_per_insert),
-            ("dagger.lr", self.lr),
-            ("dagger.checkpoint_minutes", self.checkpoint_minutes),
-        ];
-        for (field, v) in pos {
-            if !(v > 0.0 && v.is_finite()) {
-                return Err(Error::Config {
-                    field,
-                    value: v.to_string(),
-                    reason: "must be positive and finite",
-                });
-            }
-        }
-        Ok(())
-    }
-
-    /// Beta after `env_steps`.
-    pub fn teacher_share(&self, env_steps: u64) -> f64 {
-        if self.teacher_decay_steps == 0 {
-            return 0.0;
-        }
-        (1.0 - env_steps as f64 / self.teacher_decay_steps as f64).max(0.0)
-    }
-}
 
 /// Counters of a DAgger run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -223,9 +77,8 @@ struct Window {
     learner: u64,
     #[serde(default)]
     loss_dead: f64,
-    /// Moves the teacher knows dead / those the head called dead / both.
     #[serde(default)]
-    dead: [u64; 3],
+    dead: DeadCounts,
     #[serde(flatten)]
     mark: LineMark,
 }
@@ -560,12 +413,7 @@ impl DaggerTrainer {
         let mut loss = imitation.clone();
         let mut dead_logits = None;
         if let Some(dead) = out.dead {
-            let (y, mask) = dead_targets(&deadlocks, &self.device);
-            let known = mask.clone().sum().clamp_min(1.0);
-            // Binary cross-entropy with logits z: softplus(z) - y z over the known moves, with
-            // softplus(z) = max(z, 0) + ln(1 + e^-|z|) (no overflow for large |z|).
-            let softplus = dead.clone().clamp_min(0.0) + dead.clone().abs().neg().exp().log1p();
-            let bce = ((softplus - dead.clone() * y) * mask).sum() / known;
+            let bce = dead_loss(dead.clone(), &deadlocks, &self.device);
             let value: f32 = bce.clone().into_scalar();
             self.window.loss_dead += value as f64;
             loss = loss + bce * self.config.dead_weight;
@@ -578,16 +426,7 @@ impl DaggerTrainer {
         let logits = logits.into_data().try_to_vec::<f32>().expect("float logits");
         if let Some(dead) = dead_logits {
             let dead = dead.into_data().try_to_vec::<f32>().expect("float logits");
-            for (z, d) in dead.chunks(Action::COUNT).zip(&deadlocks) {
-                for a in Action::ALL {
-                    if d.is_known(a) {
-                        let (truth, called) = (d.is_dead(a), z[a.index()] > 0.0);
-                        self.window.dead[0] += truth as u64;
-                        self.window.dead[1] += called as u64;
-                        self.window.dead[2] += (truth && called) as u64;
-                    }
-                }
-            }
+            self.window.dead.add(&dead, &deadlocks);
         }
         let agree = logits
             .chunks(Action::COUNT)
@@ -641,12 +480,11 @@ impl DaggerTrainer {
             v.insert(Metric::TeacherAgreement, w.agreement / w.learner as f64);
             if self.net_config.dead_head {
                 v.insert(Metric::LossDead, w.loss_dead / w.learner as f64);
-                let [truth, called, both] = w.dead.map(|c| c as f64);
-                if truth > 0.0 {
-                    v.insert(Metric::DeadRecall, both / truth);
+                if let Some(r) = w.dead.recall() {
+                    v.insert(Metric::DeadRecall, r);
                 }
-                if called > 0.0 {
-                    v.insert(Metric::DeadPrecision, both / called);
+                if let Some(p) = w.dead.precision() {
+                    v.insert(Metric::DeadPrecision, p);
                 }
             }
         }
@@ -724,20 +562,6 @@ fn start_from(dir: &std::path::Path, shape: &DrcConfig, device: &Device) -> Resu
     } else {
         drc
     })
-}
-
-/// The dead head's targets and mask `[B, actions]`: 1 where the move is known dead, and 1
-/// where its fate is known.
-fn dead_targets(deadlocks: &[Deadlocks], device: &Device) -> (Tensor<2>, Tensor<2>) {
-    let n = deadlocks.len();
-    let bits = |f: fn(&Deadlocks, Action) -> bool| {
-        let v: Vec<f32> = deadlocks
-            .iter()
-            .flat_map(|d| Action::ALL.map(|a| f(d, a) as u8 as f32))
-            .collect();
-        Tensor::<2>::from_data(TensorData::new(v, [n, Action::COUNT]), device)
-    };
-    (bits(Deadlocks::is_dead), bits(Deadlocks::is_known))
 }
 
 impl TrainingLoop for DaggerTrainer {

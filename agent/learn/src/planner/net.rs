@@ -66,15 +66,7 @@ impl PlannerNet {
     /// Policy logits for `batch` states given as 0/1 bytes `[B, H, W, 4]`
     /// (`levels::encoding::encode`), flattened `[B * 5]` in `Action::ALL` order.
     pub fn logits(&self, states: &[u8], batch: usize) -> Result<Vec<f32>> {
-        let [h, w] = self.config.grid;
-        let x = abstract_states(states, batch, h, w, &self.device)?;
-        Ok(self
-            .drc
-            .forward(x)
-            .logits
-            .into_data()
-            .try_to_vec::<f32>()
-            .expect("float logits"))
+        Ok(self.heads(states, batch)?.0)
     }
 
     /// Policy logits and, if the network has a dead head, its deadlock logits, both flattened
