@@ -5,6 +5,10 @@ use mujoban_sim::instruction::Goal;
 
 /// Anything that turns an instruction into walker actions for one slot: scripted or learned.
 pub trait Controller: Send {
+    /// Called when the slot's episode starts: forget everything from earlier episodes, so
+    /// that an episode's actions depend only on the episode (not on what the slot ran
+    /// before, which depends on the batch size).
+    fn reset(&mut self) {}
     /// Called once when an instruction is issued.
     fn begin(&mut self, goal: &Goal, obs: &ObsView);
     /// Writes the action for the next control step into `action` (length: the env's action

@@ -14,7 +14,9 @@
 //! The learned modules are built from `mujoban-learn` (burn networks, MPO, replay) and plug
 //! into the same traits; learned [`Perception`](perception::Perception) sits in front of a
 //! modular agent's planner and replaces the true abstract state for every module.
-//! [`table`] evaluates every configuration of the paper's table.
+//! [`planner_stage2`] trains the learned planner in abstract time through the learned
+//! controller in the physical world (Algorithm 1). [`table`] evaluates every configuration of
+//! the paper's table.
 
 pub mod agent;
 pub mod classical;
@@ -28,6 +30,7 @@ pub mod modular;
 pub mod oracle;
 pub mod perception;
 pub mod planner;
+pub mod planner_stage2;
 pub mod random;
 pub mod registry;
 pub mod run_config;

@@ -134,6 +134,7 @@ impl Agent for ModularAgent {
         self.slots.par_iter_mut().enumerate().for_each(|(i, s)| {
             if batch.is_first(i) {
                 s.planner.reset();
+                s.controller.reset();
                 s.unsolvable = false;
             }
             s.plan = None;

@@ -5,13 +5,14 @@
 use anyhow::{Context, Result, bail};
 use mujoban_agent::learned_controller::{ControllerRunConfig, train_controller};
 use mujoban_agent::perception::{PerceptionRunConfig, train_perception};
+use mujoban_agent::planner_stage2::{Stage2RunConfig, train_planner_stage2};
 use mujoban_learn::run::{RunDir, StopFlag};
 use mujoban_learn::task::{TaskConfig, train_task};
 use std::path::{Path, PathBuf};
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 9] = [
+pub const PRESETS: [(&str, &str); 10] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
@@ -22,6 +23,10 @@ pub const PRESETS: [(&str, &str); 9] = [
     (
         "planner-cpu-dead",
         include_str!("../../presets/planner-cpu-dead.toml"),
+    ),
+    (
+        "planner-cpu-stage2",
+        include_str!("../../presets/planner-cpu-stage2.toml"),
     ),
     ("planner-paper", include_str!("../../presets/planner-paper.toml")),
     (
@@ -46,8 +51,8 @@ const MODULES: [&str; 3] = ["controller", "planner", "perception"];
 pub struct Args {
     /// A learned module (`planner`, `controller`, `perception`) with `--preset`, or a task
     /// preset by its full name (`point-mass`, `sokoban-easy`, `planner-cpu`, `planner-cpu-dead`,
-    /// `planner-cpu-mpo`,
-    /// `planner-paper`, `controller-cpu`, `perception-cpu`).
+    /// `planner-cpu-mpo`, `planner-cpu-stage2`, `planner-paper`, `controller-cpu`,
+    /// `controller-cpu-stage2`, `perception-cpu`).
     #[arg(required_unless_present_any = ["config", "resume"])]
     target: Option<String>,
     /// The module's preset (default `cpu`): `train planner --preset cpu` reads
@@ -89,6 +94,8 @@ pub enum RunConfig {
     Controller(ControllerRunConfig),
     /// Learned perception's run.
     Perception(PerceptionRunConfig),
+    /// The planner's stage 2, through the learned controller in the physical world.
+    PlannerStage2(Stage2RunConfig),
 }
 
 impl RunConfig {
@@ -97,6 +104,8 @@ impl RunConfig {
             RunConfig::Controller(ControllerRunConfig::from_toml(text, source)?)
         } else if PerceptionRunConfig::is_perception(text) {
             RunConfig::Perception(PerceptionRunConfig::from_toml(text, source)?)
+        } else if Stage2RunConfig::is_stage2(text) {
+            RunConfig::PlannerStage2(Stage2RunConfig::from_toml(text, source)?)
         } else {
             RunConfig::Task(TaskConfig::from_toml(text, source)?)
         })
@@ -146,6 +155,11 @@ pub fn run(args: Args) -> Result<()> {
                         c.task.train.env_steps = n;
                         run.save_config(c)?;
                     }
+                    RunConfig::PlannerStage2(c) => {
+                        println!("budget: {} -> {n} planner steps", c.train.env_steps);
+                        c.train.env_steps = n;
+                        run.save_config(c)?;
+                    }
                 }
             }
             (config, run, true)
@@ -178,6 +192,25 @@ pub fn run(args: Args) -> Result<()> {
             let counts = format!(
                 "{} env steps, {} learner steps, {} frames, {} episodes, {:.1} s of training",
                 k.env_steps, k.learner_steps, k.frames, k.episodes, k.wall_s
+            );
+            print_module_run(&run, &stop, &counts, &report.model, &report.curves);
+            return Ok(());
+        }
+        RunConfig::PlannerStage2(c) => {
+            let report = train_planner_stage2(&c, run.clone(), resume, &stop)?;
+            let k = report.counters;
+            let counts = format!(
+                "{} planner steps ({} control steps and {} timed-out instructions this session), {} learner steps, {} abstract episodes, {:.1} s of training\n\
+                 held-out greedy planner in the abstract game ({} levels of the training difficulty): solved {:.3} -> {:.3}",
+                k.env_steps,
+                report.control_steps,
+                report.timeouts,
+                k.learner_steps,
+                k.episodes,
+                k.wall_s,
+                report.after.levels,
+                report.before.solved,
+                report.after.solved
             );
             print_module_run(&run, &stop, &counts, &report.model, &report.curves);
             return Ok(());
@@ -254,13 +287,37 @@ mod tests {
         let Task::PlannerMpo { net, env } = &mpo.task else {
             panic!("the planner's fine-tuning is an MPO task");
         };
-        assert_eq!(net, cloned, "the fine-tuning keeps the cloned network's shape");
+        let dead = task(load_config(Some(&preset_name("planner", Some("cpu-dead")).unwrap()), None).unwrap());
+        let Task::Planner { net: with_dead, .. } = &dead.task else {
+            panic!("the dead head's run is a DAgger task");
+        };
+        assert_eq!(
+            *with_dead,
+            mujoban_learn::nn::DrcConfig {
+                dead_head: true,
+                ..cloned.clone()
+            },
+            "the dead head's run continues the clone's network"
+        );
+        assert_eq!(net, with_dead, "the fine-tuning keeps that network's shape");
         assert_eq!(
             env.init.as_deref(),
-            Some(Path::new("../runs/planner/model")),
-            "it starts from the cpu preset's model folder, where the README's command puts it"
+            Some(Path::new("../runs/planner-dead/model")),
+            "it starts from the cpu-dead preset's model folder, where the README's command puts it"
         );
         assert!(mpo.train.learner.policy_delay > 0, "the critic learns first");
+        let RunConfig::PlannerStage2(stage2) =
+            load_config(Some(&preset_name("planner", Some("cpu-stage2")).unwrap()), None).unwrap()
+        else {
+            panic!("the planner's stage 2 is a stage-2 run");
+        };
+        assert_eq!(&stage2.task.net, net, "stage 2 keeps stage 1's network");
+        assert_eq!(
+            stage2.task.env.init,
+            Path::new("../runs/planner-mpo"),
+            "it starts from the cpu-mpo run's folder, where the README's command puts it"
+        );
+        assert_eq!(stage2.task.env.difficulty, mujoban_levels::Difficulty::Hard);
         let paper = task(load_config(Some(&preset_name("planner", Some("paper")).unwrap()), None).unwrap());
         let Task::PlannerMpo { net, env } = &paper.task else {
             panic!("the paper's planner recipe is an MPO task");

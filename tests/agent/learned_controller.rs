@@ -302,4 +302,17 @@ fn a_retry_after_a_timeout_acts_with_noise_and_other_instructions_with_the_mean(
         mean,
         "the retry did not time out: the mean again"
     );
+    // Without a reset the noise goes on: a second timeout's retry differs from the first.
+    for _ in 1..INSTRUCTION_TIME_LIMIT {
+        c.act(&goal, &obs, &mut a);
+    }
+    assert_ne!(first_action(&mut c), retry, "the noise went on");
+    // A new episode starts it over: the same history then gives the first retry's action,
+    // so an episode does not depend on what its slot ran before.
+    c.reset();
+    assert_eq!(first_action(&mut c), mean);
+    for _ in 1..INSTRUCTION_TIME_LIMIT {
+        c.act(&goal, &obs, &mut a);
+    }
+    assert_eq!(first_action(&mut c), retry, "reset restarts the noise");
 }

@@ -6,8 +6,11 @@
 //!
 //! Implementations here: [`PointMass`] (a 2-D continuous-control task), [`SokobanBatch`]
 //! (`mujoban_levels::SokobanEnv` slots with the abstract action space) and [`FakeEnv`] (a
-//! deterministic stand-in for agent tests). The physical batched env implements the same
-//! trait in `mujoban-agent`.
+//! deterministic stand-in for agent tests). In `mujoban-agent`, the planner's stage 2
+//! implements it over the physical world in abstract time (one env step = one instruction
+//! executed by the learned controller): an asynchronous env, whose slots can be idle in a
+//! call ([`BatchStep::idle`]) and whose failed instructions are dropped
+//! ([`BatchStep::dropped`]).
 //!
 //! Seeds: training episodes use [`train_seed`] (bit 63 clear), evaluation ones [`eval_seed`]
 //! (bit 63 set); training never draws an evaluation seed.
@@ -94,6 +97,18 @@ pub struct BatchStep {
     pub truncated: Vec<bool>,
     /// The episode ended in success (solved / goal reached); meaningful where it ended.
     pub success: Vec<bool>,
+    /// The step's transition is dropped and the episode ends early at the observation
+    /// *before* the step, bootstrapping from it: the planner's induced end when the
+    /// controller does not complete an instruction in time (AGENT.md section 3). The loop
+    /// then resets the slot.
+    pub dropped: Vec<bool>,
+    /// The slot took no step in this call: it is still executing its last action (an
+    /// asynchronous env, where one action lasts a varying number of calls), or it is waiting
+    /// for the episode its last reset asked for to begin. Nothing is recorded for it; its
+    /// observation row is the one the loop holds for it (or the new episode's first), and
+    /// its row of the next call's actions is ignored unless it is ready for one (the env
+    /// knows which slots are). Every other field is meaningless for an idle slot.
+    pub idle: Vec<bool>,
 }
 
 impl BatchStep {
@@ -105,6 +120,8 @@ impl BatchStep {
             terminal: vec![false; batch],
             truncated: vec![false; batch],
             success: vec![false; batch],
+            dropped: vec![false; batch],
+            idle: vec![false; batch],
         }
     }
 }

@@ -309,26 +309,16 @@ fn train_planner_mpo(
         }
         Ok(learner)
     };
-    let as_planner = |learner_policy: &crate::train::CategoricalSnapshot| {
-        let drc = learner_policy.drc().expect("a DRC learner");
-        PlannerNet::new(net.clone(), drc)
-    };
-    let before = as_planner(&make_learner()?.snapshot());
-    let mut trainer = if resume {
-        Trainer::resume(config.train.clone(), env.env()?, make_learner()?, run.clone())?
-    } else {
-        Trainer::new(
-            config.train.clone(),
-            env.env()?,
-            make_learner()?,
-            Some(run.clone()),
-        )?
-    };
-    let counters = trainer.run(u64::MAX, stop)?;
-    if !stop.is_raised() {
-        trainer.checkpoint()?;
-    }
-    let model = as_planner(trainer.policy());
+    let before = PlannerNet::from_policy(net.clone(), &make_learner()?.snapshot());
+    let mut trainer = Trainer::start(
+        config.train.clone(),
+        env.env()?,
+        make_learner()?,
+        run.clone(),
+        resume,
+    )?;
+    let counters = trainer.run_to_end(stop)?;
+    let model = PlannerNet::from_policy(net.clone(), trainer.policy());
     model.save(&run.root().join(MODEL_DIR))?;
     let eval =
         |planner: &PlannerNet| greedy_result(planner, env.difficulty, config.eval_episodes, env.max_steps);
@@ -349,21 +339,14 @@ fn finish<E: VecTask, L: Learner>(
     make_learner: impl Fn() -> Result<L>,
 ) -> Result<TaskReport> {
     let untrained = make_learner()?.snapshot();
-    let mut trainer = if resume {
-        Trainer::resume(config.train.clone(), make_env()?, make_learner()?, run.clone())?
-    } else {
-        Trainer::new(
-            config.train.clone(),
-            make_env()?,
-            make_learner()?,
-            Some(run.clone()),
-        )?
-    };
-    let counters = trainer.run(u64::MAX, stop)?;
-    // The final state too, so the finished run's weights are on disk (a stop already wrote it).
-    if !stop.is_raised() {
-        trainer.checkpoint()?;
-    }
+    let mut trainer = Trainer::start(
+        config.train.clone(),
+        make_env()?,
+        make_learner()?,
+        run.clone(),
+        resume,
+    )?;
+    let counters = trainer.run_to_end(stop)?;
     let mut eval_env = make_env()?;
     let before = evaluate(&mut eval_env, &untrained, config.eval_episodes, 0)?;
     let after = evaluate(&mut eval_env, trainer.policy(), config.eval_episodes, 0)?;

@@ -22,13 +22,17 @@ use std::path::Path;
 /// stalled would otherwise repeat it step for step.
 pub const RETRY_NOISE: f32 = 0.1;
 
+/// The seed of the retry noise, drawn afresh at every episode start.
+const NOISE_SEED: u64 = 0x7e7_2a11;
+
 /// The learned controller and completion predictor of one slot.
 ///
 /// Per step it runs the network once: [`Controller::predict_completion`] computes the step's
 /// outputs and [`Controller::act`] uses them unless the instruction ended in between (then it
 /// runs again from a fresh state with the new instruction), exactly as the DAgger run acted.
 /// It acts with the mean action, plus [`RETRY_NOISE`] during an instruction that follows a
-/// timed-out one (the noise is drawn from a fixed seed, so evaluations repeat).
+/// timed-out one (the noise is drawn from a fixed seed, restarted at every episode, so an
+/// episode repeats whatever its slot ran before).
 #[derive(Clone, Debug)]
 pub struct LearnedController {
     net: ControllerNet,
@@ -56,7 +60,7 @@ impl LearnedController {
             image: vec![0; IMAGE_BYTES],
             features: vec![0.0; FEATURES],
             retrying: false,
-            rng: SeededRng::new(0x7e7_2a11),
+            rng: SeededRng::new(NOISE_SEED),
         }
     }
 
@@ -96,6 +100,16 @@ impl LearnedController {
 }
 
 impl Controller for LearnedController {
+    fn reset(&mut self) {
+        self.state.fill(0.0);
+        self.steps = 0;
+        self.previous_completion = false;
+        self.completed = false;
+        self.pending = None;
+        self.retrying = false;
+        self.rng = SeededRng::new(NOISE_SEED);
+    }
+
     fn begin(&mut self, _goal: &Goal, _obs: &ObsView) {
         self.retrying = !self.completed && self.steps >= INSTRUCTION_TIME_LIMIT;
         self.state.fill(0.0);

@@ -32,6 +32,14 @@ impl PlannerNet {
         }
     }
 
+    /// The policy of a DRC MPO learner (`policy`, of shape `config`) as a planner.
+    ///
+    /// # Panics
+    /// If the learner's networks are not DRCs.
+    pub fn from_policy(config: DrcConfig, policy: &crate::train::CategoricalSnapshot) -> PlannerNet {
+        PlannerNet::new(config, policy.drc().expect("a DRC learner's policy"))
+    }
+
     /// A freshly initialised (untrained) network of shape `config`, its weights drawn from
     /// `seed` exactly as a training run with that seed starts.
     pub fn init(config: DrcConfig, seed: u64) -> Result<PlannerNet> {

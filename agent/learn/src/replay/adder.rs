@@ -51,15 +51,28 @@ impl NStepAdder {
         replay: &mut TransitionReplay,
     ) -> usize {
         let discount = if terminal { 0.0 } else { self.gamma };
-        let queue = &mut self.slots[slot];
-        queue.push_back(Pending {
+        self.slots[slot].push_back(Pending {
             obs: obs.to_vec(),
             action: action.to_vec(),
             reward,
             discount,
         });
+        self.flush(slot, terminal || truncated, next_obs, replay)
+    }
+
+    /// Ends slot `slot`'s episode at `next_obs` without a new step, bootstrapping from it (as
+    /// a truncation would): the planner's induced end, where the step that failed is dropped
+    /// and `next_obs` is the observation before it. Writes the waiting transitions to
+    /// `replay` and returns how many.
+    pub fn end_episode(&mut self, slot: usize, next_obs: &[f32], replay: &mut TransitionReplay) -> usize {
+        self.flush(slot, true, next_obs, replay)
+    }
+
+    /// Writes every complete transition of `slot` (all of them when the episode `ended`),
+    /// each bootstrapping from `next_obs`.
+    fn flush(&mut self, slot: usize, ended: bool, next_obs: &[f32], replay: &mut TransitionReplay) -> usize {
+        let queue = &mut self.slots[slot];
         let mut written = 0;
-        let ended = terminal || truncated;
         while queue.len() >= self.n || (ended && !queue.is_empty()) {
             let (mut ret, mut disc) = (0.0f32, 1.0f32);
             for p in queue.iter().take(self.n) {
@@ -243,6 +256,35 @@ mod tests {
         a.add(0, &[0.0], &[0.0], 1.0, false, true, &[1.0], &mut r);
         let b = r.sample(1);
         assert_eq!((b.reward[0], b.discount[0], b.next_obs[0]), (1.0, 0.9, 1.0));
+    }
+
+    /// An induced end (n = 3, gamma = 0.5): after steps s0 -> s1 (reward 1) and s1 -> s2
+    /// (reward 2) the step from s2 fails and is dropped; the two waiting transitions bootstrap
+    /// from s2: (s0: 1 + 0.5*2 = 2, d 0.25, s2) and (s1: 2, d 0.5, s2). Nothing else is kept.
+    #[test]
+    fn an_induced_end_bootstraps_from_the_state_before_the_dropped_step() {
+        let mut r = transitions();
+        let mut a = NStepAdder::new(3, 0.5, 1);
+        a.add(0, &[0.0], &[0.0], 1.0, false, false, &[1.0], &mut r);
+        a.add(0, &[1.0], &[0.0], 2.0, false, false, &[2.0], &mut r);
+        assert_eq!((r.len(), a.pending()), (0, 2));
+        assert_eq!(a.end_episode(0, &[2.0], &mut r), 2);
+        assert_eq!((r.len(), a.pending()), (2, 0));
+        let mut seen: Vec<(f32, f32, f32, f32)> = Vec::new();
+        let b = r.sample(40);
+        for i in 0..40 {
+            let row = (b.obs[i], b.reward[i], b.discount[i], b.next_obs[i]);
+            if !seen.contains(&row) {
+                seen.push(row);
+            }
+        }
+        seen.sort_by(|x, y| x.0.total_cmp(&y.0));
+        assert_eq!(seen, vec![(0.0, 2.0, 0.25, 2.0), (1.0, 2.0, 0.5, 2.0)]);
+        assert_eq!(
+            a.end_episode(0, &[2.0], &mut r),
+            0,
+            "an empty queue writes nothing"
+        );
     }
 
     /// burn_in 1 + length 2, period 2: steps 0..5 then an end give sequences [0,1,2] and

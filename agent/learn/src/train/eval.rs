@@ -47,11 +47,15 @@ pub fn evaluate<E: VecTask, P: Policy>(
             policy.act(&obs, b, false, &mut rng, &mut actions);
             env.step(&actions, &mut out)?;
             for i in 0..n {
-                if !live[i] {
+                if !live[i] || out.idle[i] {
+                    continue;
+                }
+                len[i] += 1;
+                if out.dropped[i] {
+                    live[i] = false;
                     continue;
                 }
                 ret[i] += out.reward[i] as f64;
-                len[i] += 1;
                 if out.terminal[i] || out.truncated[i] {
                     live[i] = false;
                     wins += out.success[i] as u64;

@@ -23,7 +23,7 @@ use std::path::PathBuf;
 /// How far a run has come.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Counters {
-    /// Env steps, summed over the batch.
+    /// Env steps, summed over the batch (an idle slot takes none).
     pub env_steps: u64,
     /// Learner steps.
     pub learner_steps: u64,
@@ -160,6 +160,26 @@ impl<E: VecTask, L: Learner> Trainer<E, L> {
         t.rng = SeededRng::from_state(actor.rng);
         t.log.resume(run, &r, t.counters.wall_s, t.counters.env_steps)?;
         Ok(t)
+    }
+
+    /// A new run in the folder `run` ([`Trainer::new`]), or with `resume` the continuation of
+    /// the run saved there ([`Trainer::resume`]).
+    pub fn start(config: TrainConfig, env: E, learner: L, run: RunDir, resume: bool) -> Result<Self> {
+        if resume {
+            Trainer::resume(config, env, learner, run)
+        } else {
+            Trainer::new(config, env, learner, Some(run))
+        }
+    }
+
+    /// Runs to the budget or until `stop` ([`Trainer::run`]), then writes the final state as a
+    /// checkpoint (a stop has already written one), so a finished run's weights are on disk.
+    pub fn run_to_end(&mut self, stop: &StopFlag) -> Result<Counters> {
+        let counters = self.run(u64::MAX, stop)?;
+        if !stop.is_raised() {
+            self.checkpoint()?;
+        }
+        Ok(counters)
     }
 
     /// Runs until `until` env steps (or the configured budget, whichever is smaller) or until
@@ -331,32 +351,43 @@ impl<E: VecTask, L: Learner> Trainer<E, L> {
             .act(&self.obs, b, true, &mut self.rng, &mut self.actions);
         self.env.step(&self.actions, &mut self.out)?;
         let mut ended = Vec::new();
+        let mut stepped = 0u64;
         for i in 0..b {
-            let (r, term, trunc) = (self.out.reward[i], self.out.terminal[i], self.out.truncated[i]);
-            self.episode_return[i] += r as f64;
+            if self.out.idle[i] {
+                continue;
+            }
+            stepped += 1;
             self.episode_length[i] += 1;
-            self.adder.add(
-                i,
-                &self.obs[i * o..(i + 1) * o],
-                &self.actions[i * w..(i + 1) * w],
-                r,
-                term,
-                trunc,
-                &self.out.obs[i * o..(i + 1) * o],
-                &mut self.replay,
-            );
-            if term || trunc {
+            let (r, term, trunc) = (self.out.reward[i], self.out.terminal[i], self.out.truncated[i]);
+            let dropped = self.out.dropped[i];
+            if dropped {
+                self.adder
+                    .end_episode(i, &self.obs[i * o..(i + 1) * o], &mut self.replay);
+            } else {
+                self.episode_return[i] += r as f64;
+                self.adder.add(
+                    i,
+                    &self.obs[i * o..(i + 1) * o],
+                    &self.actions[i * w..(i + 1) * w],
+                    r,
+                    term,
+                    trunc,
+                    &self.out.obs[i * o..(i + 1) * o],
+                    &mut self.replay,
+                );
+            }
+            if term || trunc || dropped {
                 self.window.episodes += 1;
                 self.window.returns += self.episode_return[i];
                 self.window.lengths += self.episode_length[i] as f64;
-                self.window.successes += self.out.success[i] as u8 as f64;
+                self.window.successes += (self.out.success[i] && !dropped) as u8 as f64;
                 self.episode_return[i] = 0.0;
                 self.episode_length[i] = 0;
                 ended.push(i);
             }
         }
         self.obs.copy_from_slice(&self.out.obs);
-        self.counters.env_steps += b as u64;
+        self.counters.env_steps += stepped;
         if !ended.is_empty() {
             let seeds: Vec<u64> = (0..ended.len() as u64)
                 .map(|k| train_seed(self.config.seed, self.counters.episodes + k))
@@ -440,6 +471,11 @@ impl<E: VecTask, L: Learner> Trainer<E, L> {
         w.commit(self.config.keep_checkpoints)
     }
 
+    /// The env batch.
+    pub fn env(&self) -> &E {
+        &self.env
+    }
+
     /// The counters.
     pub fn counters(&self) -> Counters {
         self.counters
@@ -480,5 +516,110 @@ impl<E: VecTask, L: Learner> TrainingLoop for Trainer<E, L> {
 
     fn turn(&mut self) -> Result<()> {
         Trainer::turn(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::env::{ActionSpace, EnvSpec};
+    use crate::replay::RateLimiterConfig;
+    use crate::train::DiscreteLearner;
+    use burn::prelude::Device;
+
+    /// Two slots counting up from 0 (the observation is the count): slot 0's actions take one
+    /// call, slot 1's two (it is idle on every other call). The step from 3 fails: it is
+    /// dropped, and the slot starts again from 0.
+    struct Async {
+        count: [u32; 2],
+        busy: [bool; 2],
+    }
+
+    impl VecTask for Async {
+        fn spec(&self) -> EnvSpec {
+            EnvSpec {
+                obs_dim: 1,
+                action: ActionSpace::Discrete(2),
+            }
+        }
+
+        fn batch(&self) -> usize {
+            2
+        }
+
+        fn reset(&mut self, slots: &[usize], _seeds: &[u64], obs: &mut [f32]) -> Result<()> {
+            for &i in slots {
+                self.count[i] = 0;
+                obs[i] = 0.0;
+            }
+            Ok(())
+        }
+
+        fn step(&mut self, _actions: &[f32], out: &mut BatchStep) -> Result<()> {
+            for i in 0..2 {
+                let waits = i == 1 && !self.busy[i];
+                self.busy[i] = waits;
+                out.idle[i] = waits;
+                out.obs[i] = self.count[i] as f32;
+                if waits {
+                    continue;
+                }
+                out.dropped[i] = self.count[i] == 3;
+                if !out.dropped[i] {
+                    self.count[i] += 1;
+                }
+                out.obs[i] = self.count[i] as f32;
+                out.reward[i] = 1.0;
+            }
+            Ok(())
+        }
+    }
+
+    /// Idle slots record nothing and take no env step; a dropped step records nothing and
+    /// ends the episode, its waiting transitions bootstrapping from the state before it.
+    #[test]
+    fn idle_slots_wait_and_dropped_steps_end_the_episode_before_them() {
+        let config = TrainConfig {
+            n_step: 2,
+            discount: 0.9,
+            env_steps: 12,
+            limiter: RateLimiterConfig {
+                samples_per_insert: 1.0,
+                min_size_to_sample: 1_000,
+                error_buffer: 1_000.0,
+            },
+            ..TrainConfig::default()
+        };
+        let dev = Device::flex();
+        let learner = DiscreteLearner::new(config.learner.clone(), 1, 2, 0, &dev).unwrap();
+        let env = Async {
+            count: [0; 2],
+            busy: [false; 2],
+        };
+        let mut t = Trainer::new(config, env, learner, None).unwrap();
+        let counters = t.run(u64::MAX, &StopFlag::new()).unwrap();
+        // 8 calls: slot 0 steps on each, slot 1 on every other one.
+        assert_eq!(counters.env_steps, 12);
+        // Each slot's episode is 0 -> 1 -> 2 -> 3, then the dropped step: slot 0 ran two
+        // episodes of four steps, slot 1 one; the episodes started are the 2 first ones plus
+        // one per end.
+        assert_eq!(counters.episodes, 2 + 3);
+        assert_eq!(t.replay().len(), 9, "three transitions per episode");
+        let mut seen: Vec<(f32, f32, f32, f32)> = Vec::new();
+        let b = t.replay.sample(200);
+        for i in 0..200 {
+            let row = (b.obs[i], b.reward[i], b.discount[i], b.next_obs[i]);
+            if !seen.contains(&row) {
+                seen.push(row);
+            }
+        }
+        seen.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let r2 = 1.0 + 0.9;
+        let d2 = 0.9f32 * 0.9;
+        assert_eq!(
+            seen,
+            vec![(0.0, r2, d2, 2.0), (1.0, r2, d2, 3.0), (2.0, 1.0, 0.9, 3.0)],
+            "nothing starts at 3, where the dropped step began"
+        );
     }
 }
