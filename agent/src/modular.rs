@@ -111,23 +111,8 @@ impl Agent for ModularAgent {
         let a = actions.len() / n.max(1);
         // The completion predictors speak first: an instruction they end is replanned now.
         if self.completion == CompletionSource::External {
-            let running: &Instructions = instructions;
-            let verdicts: Vec<bool> = self
-                .slots
-                .par_iter_mut()
-                .enumerate()
-                .map(|(i, s)| match running.goal(i) {
-                    Some(goal) if !batch.is_first(i) && !batch.is_last(i) => {
-                        s.controller.predict_completion(goal, &view(i)) == Some(true)
-                    }
-                    _ => false,
-                })
-                .collect();
-            for (i, done) in verdicts.into_iter().enumerate() {
-                if done {
-                    instructions.report_completion(i, true, &view(i));
-                }
-            }
+            let controllers = self.slots.par_iter_mut().map(|s| s.controller.as_mut());
+            report_completions(controllers, batch, instructions, view);
         }
         // Plan for pending slots (in parallel: the solver is the expensive part).
         let pending: &Instructions = instructions;
@@ -172,6 +157,33 @@ impl Agent for ModularAgent {
 
     fn unsolvable(&self, slot: usize) -> bool {
         self.slots.get(slot).is_some_and(|s| s.unsolvable)
+    }
+}
+
+/// The completion predictors' turn of a control step, before the controllers act: slot `i`'s
+/// controller judges its running instruction at `view(i)` (not on an episode's first or last
+/// step), and every instruction declared complete is ended in `instructions`. `controllers`
+/// yields one controller per slot, in slot order.
+pub(crate) fn report_completions<'c, 'o, C: Controller + ?Sized + 'c>(
+    controllers: impl IndexedParallelIterator<Item = &'c mut C>,
+    batch: &Batch,
+    instructions: &mut Instructions,
+    view: impl Fn(usize) -> ObsView<'o> + Sync,
+) {
+    let running: &Instructions = instructions;
+    let verdicts: Vec<bool> = controllers
+        .enumerate()
+        .map(|(i, c)| match running.goal(i) {
+            Some(goal) if !batch.is_first(i) && !batch.is_last(i) => {
+                c.predict_completion(goal, &view(i)) == Some(true)
+            }
+            _ => false,
+        })
+        .collect();
+    for (i, done) in verdicts.into_iter().enumerate() {
+        if done {
+            instructions.report_completion(i, true, &view(i));
+        }
     }
 }
 

@@ -17,14 +17,14 @@ use crate::models::module_dir;
 use crate::run_config::{parse_run_config, task_kind};
 use burn::prelude::Device;
 use mujoban_learn::nn::DrcConfig;
-use mujoban_learn::planner::{Greedy, GreedyEval, PlannerNet, evaluate_greedy};
+use mujoban_learn::planner::{Greedy, GreedyEval, PlannerMpoConfig, PlannerNet, evaluate_greedy};
 use mujoban_learn::run::{RunDir, RunLog, StopFlag, ensure_shape, plot};
 use mujoban_learn::train::{Counters, DiscreteLearner, DiscreteNetConfig, Learner, TrainConfig, Trainer};
 use mujoban_levels::encoding::ABSTRACT_LEN;
 use mujoban_levels::{Action, Difficulty};
 use mujoban_sim::{EnvConfig, LevelSource, TimeLimit};
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// The `kind` of stage-2 planner runs.
 pub const KIND: &str = "planner-stage2";
@@ -144,11 +144,6 @@ pub struct Stage2Report {
     pub curves: PathBuf,
 }
 
-/// Whether `dir` is a run folder (a saved config and checkpoints) rather than a model folder.
-fn is_run_folder(dir: &Path) -> bool {
-    dir.join("config.toml").exists() && dir.join("checkpoints").is_dir()
-}
-
 /// Trains (or, with `resume`, continues) the run in `run`.
 pub fn train_planner_stage2(
     config: &Stage2RunConfig,
@@ -161,7 +156,9 @@ pub fn train_planner_stage2(
     }
     let t = &config.task;
     let init = &t.env.init;
-    if !is_run_folder(init) {
+    // A run folder (it has a saved config), else a model folder.
+    let stage1 = RunDir::open(init).ok();
+    if stage1.is_none() {
         ensure_shape(init, &t.net, "task.env.init")?;
     }
     let controller_dir = t
@@ -189,10 +186,9 @@ pub fn train_planner_stage2(
             config.train.seed,
             &dev,
         )?;
-        if is_run_folder(init) {
-            learner.load(&RunLog::latest_checkpoint(&RunDir::open(init)?)?)?;
-        } else {
-            learner.start_from(init)?;
+        match &stage1 {
+            Some(run) => learner.load(&RunLog::latest_checkpoint(run)?)?,
+            None => learner.start_from(init)?,
         }
         Ok(learner)
     };
@@ -208,12 +204,14 @@ pub fn train_planner_stage2(
     let model = run.root().join(mujoban_learn::task::MODEL_DIR);
     let after = PlannerNet::from_policy(t.net.clone(), trainer.policy());
     after.save(&model)?;
+    // The abstract game's step limit, stage 1's.
+    let max_steps = PlannerMpoConfig::default().max_steps;
     let eval = |p: &PlannerNet| {
         evaluate_greedy(
             p,
             t.env.difficulty,
             config.eval_episodes as usize,
-            120,
+            max_steps,
             Greedy::Any,
         )
     };

@@ -21,14 +21,13 @@
 
 use crate::controller::Controller;
 use crate::learned_controller::LearnedController;
+use crate::modular::report_completions;
 use mujoban_learn::env::{ActionSpace, BatchStep, EnvSpec, VecTask};
 use mujoban_learn::error::{Error as LearnError, Result as LearnResult};
 use mujoban_levels::Action;
 use mujoban_levels::encoding::ABSTRACT_LEN;
 use mujoban_render::{PixelConfig, PixelVecEnv};
-use mujoban_sim::instruction::{
-    AbstractTransition, CompletionSource, InstructionConfig, InstructionEnd, InstructionEnv,
-};
+use mujoban_sim::instruction::{AbstractTransition, CompletionSource, InstructionConfig, InstructionEnv};
 use mujoban_sim::{BatchEnv, EnvConfig, VecEnv};
 use rayon::prelude::*;
 
@@ -52,7 +51,8 @@ pub struct PhysicalPlannerEnv {
     rows: Vec<f32>,
     actions: Vec<f32>,
     step_penalty: f32,
-    /// No control step since the last full reset (so a reset of every slot may start over).
+    /// No control step since construction or the last full reset (so a reset of every slot
+    /// starts every physical episode over).
     fresh: bool,
     control_steps: u64,
     timeouts: u64,
@@ -83,7 +83,7 @@ impl PhysicalPlannerEnv {
             rows: vec![0.0; batch * ABSTRACT_LEN],
             actions: vec![0.0; batch * action_dim],
             step_penalty,
-            fresh: false,
+            fresh: true,
             control_steps: 0,
             timeouts: 0,
         })
@@ -99,12 +99,9 @@ impl PhysicalPlannerEnv {
         self.timeouts
     }
 
+    /// Sets slot `slot`'s row to its current abstract state.
     fn write_row(&mut self, slot: usize) {
-        let state = self.env.batch().slot(slot).abstract_state;
-        let row = &mut self.rows[slot * ABSTRACT_LEN..(slot + 1) * ABSTRACT_LEN];
-        for (r, &v) in row.iter_mut().zip(state) {
-            *r = v as f32;
-        }
+        set_row(&mut self.rows, slot, self.env.batch().slot(slot).abstract_state);
     }
 
     /// One control step of every slot: the controllers act (slots without an instruction
@@ -128,23 +125,9 @@ impl PhysicalPlannerEnv {
         self.fresh = false;
         self.control_steps += self.phase.len() as u64;
         let (batch, instructions) = self.env.parts();
-        let asked: &_ = instructions;
-        let verdicts: Vec<bool> = self
-            .controllers
-            .par_iter_mut()
-            .enumerate()
-            .map(|(i, c)| match asked.goal(i) {
-                Some(goal) if !batch.is_first(i) && !batch.is_last(i) => {
-                    c.predict_completion(goal, &batch.slot(i)) == Some(true)
-                }
-                _ => false,
-            })
-            .collect();
-        for (i, done) in verdicts.into_iter().enumerate() {
-            if done {
-                instructions.report_completion(i, true, &batch.slot(i));
-            }
-        }
+        report_completions(self.controllers.par_iter_mut(), batch, instructions, |i| {
+            batch.slot(i)
+        });
         Ok(())
     }
 
@@ -152,20 +135,24 @@ impl PhysicalPlannerEnv {
     fn finish(&mut self, t: &AbstractTransition, out: &mut BatchStep) {
         let i = t.slot;
         let last = self.env.batch().is_last(i);
-        for (r, &v) in self.rows[i * ABSTRACT_LEN..(i + 1) * ABSTRACT_LEN]
-            .iter_mut()
-            .zip(&t.next_state)
-        {
-            *r = v as f32;
-        }
+        set_row(&mut self.rows, i, &t.next_state);
         out.idle[i] = false;
         out.reward[i] = t.reward - self.step_penalty;
         out.terminal[i] = t.terminal;
         out.truncated[i] = !t.terminal && last;
         out.dropped[i] = t.dropped;
         out.success[i] = self.env.batch().solved[i] != 0;
-        self.timeouts += (t.end == InstructionEnd::TimedOut) as u64;
+        self.timeouts += t.dropped as u64;
         self.phase[i] = Phase::Ready;
+    }
+}
+
+/// Sets slot `slot`'s row of `rows` (`[B, ABSTRACT_LEN]`) to `state` (an abstract state's 0/1
+/// bytes).
+fn set_row(rows: &mut [f32], slot: usize, state: &[u8]) {
+    let row = &mut rows[slot * ABSTRACT_LEN..(slot + 1) * ABSTRACT_LEN];
+    for (r, &v) in row.iter_mut().zip(state) {
+        *r = v as f32;
     }
 }
 
@@ -189,8 +176,7 @@ impl VecTask for PhysicalPlannerEnv {
     fn reset(&mut self, slots: &[usize], seeds: &[u64], obs: &mut [f32]) -> LearnResult<()> {
         let b = self.phase.len();
         let all = slots.len() == b && slots.iter().enumerate().all(|(k, &i)| k == i);
-        let idle_world = self.fresh || self.phase.iter().all(|p| *p == Phase::Restarting);
-        if all && idle_world && seeds.len() == b {
+        if all && self.fresh {
             self.env
                 .reset_with_seeds(seeds)
                 .map_err(|e| LearnError::Env(e.to_string()))?;
