@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 10] = [
+pub const PRESETS: [(&str, &str); 12] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
@@ -23,6 +23,10 @@ pub const PRESETS: [(&str, &str); 10] = [
     (
         "planner-cpu-dead",
         include_str!("../../presets/planner-cpu-dead.toml"),
+    ),
+    (
+        "planner-cpu-dead-2",
+        include_str!("../../presets/planner-cpu-dead-2.toml"),
     ),
     (
         "planner-cpu-stage2",
@@ -38,6 +42,10 @@ pub const PRESETS: [(&str, &str); 10] = [
         include_str!("../../presets/controller-cpu-stage2.toml"),
     ),
     (
+        "controller-cpu-stage3",
+        include_str!("../../presets/controller-cpu-stage3.toml"),
+    ),
+    (
         "perception-cpu",
         include_str!("../../presets/perception-cpu.toml"),
     ),
@@ -51,8 +59,8 @@ const MODULES: [&str; 3] = ["controller", "planner", "perception"];
 pub struct Args {
     /// A learned module (`planner`, `controller`, `perception`) with `--preset`, or a task
     /// preset by its full name (`point-mass`, `sokoban-easy`, `planner-cpu`, `planner-cpu-dead`,
-    /// `planner-cpu-mpo`, `planner-cpu-stage2`, `planner-paper`, `controller-cpu`,
-    /// `controller-cpu-stage2`, `perception-cpu`).
+    /// `planner-cpu-dead-2`, `planner-cpu-mpo`, `planner-cpu-stage2`, `planner-paper`,
+    /// `controller-cpu`, `controller-cpu-stage2`, `controller-cpu-stage3`, `perception-cpu`).
     #[arg(required_unless_present_any = ["config", "resume"])]
     target: Option<String>,
     /// The module's preset (default `cpu`): `train planner --preset cpu` reads
@@ -299,11 +307,26 @@ mod tests {
             },
             "the dead head's run continues the clone's network"
         );
+        let dead2 =
+            task(load_config(Some(&preset_name("planner", Some("cpu-dead-2")).unwrap()), None).unwrap());
+        let Task::Planner {
+            net: dead2_net,
+            dagger: dead2_dagger,
+        } = &dead2.task
+        else {
+            panic!("the second dead-head run is a DAgger task");
+        };
+        assert_eq!(dead2_net, with_dead, "it continues the dead head's network");
+        assert_eq!(
+            dead2_dagger.init.as_deref(),
+            Some(Path::new("../runs/planner-dead/model")),
+            "it starts from the cpu-dead preset's model folder, where the README's command puts it"
+        );
         assert_eq!(net, with_dead, "the fine-tuning keeps that network's shape");
         assert_eq!(
             env.init.as_deref(),
-            Some(Path::new("../runs/planner-dead/model")),
-            "it starts from the cpu-dead preset's model folder, where the README's command puts it"
+            Some(Path::new("../runs/planner-dead-2/model")),
+            "it starts from the cpu-dead-2 preset's model folder, where the README's command puts it"
         );
         assert!(mpo.train.learner.policy_delay > 0, "the critic learns first");
         let RunConfig::PlannerStage2(stage2) =
@@ -356,6 +379,27 @@ mod tests {
             stage2.task.dagger.init.as_deref(),
             Some(Path::new("../runs/controller/model")),
             "it starts from the first stage's model folder, where the README's command puts it"
+        );
+        let RunConfig::Controller(stage3) = load_config(
+            Some(&preset_name("controller", Some("cpu-stage3")).unwrap()),
+            None,
+        )
+        .unwrap() else {
+            panic!("the controller's third stage is a controller run");
+        };
+        assert_eq!(
+            stage3.task.net, ct.task.net,
+            "the third stage continues the same network"
+        );
+        assert_eq!(
+            stage3.task.dagger.init.as_deref(),
+            Some(Path::new("../runs/controller-2/model")),
+            "it starts from the second stage's model folder, where the README's command puts it"
+        );
+        assert_eq!(
+            stage3.task.dagger.time_limit.steps(),
+            2400,
+            "120 s training episodes"
         );
         let RunConfig::Perception(pc) =
             load_config(Some(&preset_name("perception", None).unwrap()), None).unwrap()

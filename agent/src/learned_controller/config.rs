@@ -2,6 +2,7 @@
 //! and its teacher schedule.
 
 use crate::error::{Error, Result};
+use mujoban_sim::TimeLimit;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -22,6 +23,11 @@ pub struct ControllerDaggerConfig {
     /// Lowest beta: after the decay the teacher still executes this share of instructions
     /// (default 0, plain DAgger).
     pub teacher_floor: f64,
+    /// Length limit of the training episodes, control steps (default
+    /// [`TimeLimit::TRAIN`], 900 = 45 s). Longer episodes let the solver's plans reach the
+    /// crowded late positions of hard levels, which evaluation's 4,800 steps meet. A segment
+    /// boundary (`segment_steps / envs` steps per slot) also ends every episode.
+    pub time_limit: TimeLimit,
     /// Share of instructions taken from the oracle solver; the rest are uniform over the five
     /// (default 0.6).
     pub solver_share: f64,
@@ -69,6 +75,7 @@ impl Default for ControllerDaggerConfig {
             env_steps: 300_000,
             teacher_decay_steps: 100_000,
             teacher_floor: 0.0,
+            time_limit: TimeLimit::TRAIN,
             solver_share: 0.6,
             explore_std: 0.1,
             hold_max: 6,

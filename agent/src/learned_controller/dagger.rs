@@ -141,7 +141,11 @@ impl ControllerDagger {
             mujoban_learn::run::ensure_shape(dir, &net_config, "dagger.init")?;
             model = mujoban_learn::run::load_weights(dir, model)?;
         }
-        let vec = VecEnv::new(EnvConfig::default(), config.envs)?;
+        let env_config = EnvConfig {
+            time_limit: config.time_limit,
+            ..EnvConfig::default()
+        };
+        let vec = VecEnv::new(env_config, config.envs)?;
         let pixels = PixelVecEnv::new(vec, &PixelConfig::default())?;
         if pixels.batch().egocentric_bytes() != 4 * IMAGE_BYTES {
             return Err(Error::Config(
