@@ -1,6 +1,8 @@
 //! Prints one episode of the oracle planner with a controller (the scripted one by default, or
 //! the learned one of `models/controller`), one line per instruction issued (or every step
-//! with `V=1`): pose, goal, box poses, rewards. A debugging aid for controller work.
+//! with `V=1`): pose, goal, box poses, rewards; with `V=1` also the walker's velocity along
+//! the move and what the scripted controller would command from there (the learned
+//! controller's teacher). A debugging aid for controller work.
 //!
 //! `cargo run --release -p mujoban-agent --example trace_agent -- DIFFICULTY EPISODE [MAX_STEPS] [scripted|learned]`
 //! (EPISODE is the index of the evaluation episode, as in `mujoban eval`; the learned
@@ -8,7 +10,8 @@
 //! evaluation).
 
 use mujoban_agent::eval::{EvalConfig, Observed, ObserverError, eval_seed, run_episodes_with_needs};
-use mujoban_agent::{AgentSpec, ControllerKind, build_agent};
+use mujoban_agent::scripted::ScriptedController;
+use mujoban_agent::{AgentSpec, Controller, ControllerKind, build_agent};
 use mujoban_levels::Difficulty;
 use mujoban_sim::{EnvConfig, LevelSource, TimeLimit, VecEnv};
 
@@ -37,12 +40,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     let seed = eval_seed(&EvalConfig::default(), Some(difficulty), episode);
     let mut issued = u32::MAX;
+    let mut teacher = ScriptedController::default();
     let mut observer = |o: &Observed<'_>| -> Result<(), ObserverError> {
         let stats = o.instructions.stats(0);
         if o.steps[0] == 0 {
             println!("{}", o.envs[0].level().expect("reset"));
         }
         let obs = o.batch.slot(0);
+        if verbose && let Some(goal) = o.instructions.goal(0) {
+            if stats.issued != issued {
+                teacher.begin(goal, &obs);
+            }
+            let mut label = [0.0f32; 2];
+            teacher.act(goal, &obs, &mut label);
+            let axis = goal.heading();
+            let along = obs.walker_velocity[0] * axis.x + obs.walker_velocity[1] * axis.y;
+            println!(
+                "  velocity along the move {along:.2} m/s, teacher (roll, steer) = ({:.2}, {:.2})",
+                label[0], label[1]
+            );
+        }
         if stats.issued != issued || o.batch.rewards[0] != 0.0 || verbose {
             issued = stats.issued;
             let goal = o.instructions.goal(0);
