@@ -9,6 +9,7 @@
 //! controller runs in one slot here, so an episode can end otherwise than in a 16-slot
 //! evaluation).
 
+use glam::Vec2;
 use mujoban_agent::eval::{EvalConfig, Observed, ObserverError, eval_seed, run_episodes_with_needs};
 use mujoban_agent::scripted::ScriptedController;
 use mujoban_agent::{AgentSpec, Controller, ControllerKind, build_agent};
@@ -53,8 +54,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             let mut label = [0.0f32; 2];
             teacher.act(goal, &obs, &mut label);
-            let axis = goal.heading();
-            let along = obs.walker_velocity[0] * axis.x + obs.walker_velocity[1] * axis.y;
+            let along = Vec2::from_slice(&obs.walker_velocity[..2]).dot(goal.heading());
             println!(
                 "  velocity along the move {along:.2} m/s, teacher (roll, steer) = ({:.2}, {:.2})",
                 label[0], label[1]

@@ -364,40 +364,30 @@ mod tests {
             "the preset's network is the default shape (the acting bench's)"
         );
         assert_eq!(ct.task.dagger.init, None);
-        let RunConfig::Controller(stage2) = load_config(
-            Some(&preset_name("controller", Some("cpu-stage2")).unwrap()),
-            None,
-        )
-        .unwrap() else {
-            panic!("the controller's second stage is a controller run");
-        };
+        let stage =
+            |name: &str| match load_config(Some(&preset_name("controller", Some(name)).unwrap()), None)
+                .unwrap()
+            {
+                RunConfig::Controller(c) => c,
+                _ => panic!("controller-{name} is a controller run"),
+            };
+        for (name, init) in [
+            ("cpu-stage2", "../runs/controller/model"),
+            ("cpu-stage3", "../runs/controller-2/model"),
+        ] {
+            let c = stage(name);
+            assert_eq!(
+                c.task.net, ct.task.net,
+                "{name} continues the first stage's network"
+            );
+            assert_eq!(
+                c.task.dagger.init.as_deref(),
+                Some(Path::new(init)),
+                "{name} starts from the stage before's model folder, where the README's command puts it"
+            );
+        }
         assert_eq!(
-            stage2.task.net, ct.task.net,
-            "the second stage continues the first's network"
-        );
-        assert_eq!(
-            stage2.task.dagger.init.as_deref(),
-            Some(Path::new("../runs/controller/model")),
-            "it starts from the first stage's model folder, where the README's command puts it"
-        );
-        let RunConfig::Controller(stage3) = load_config(
-            Some(&preset_name("controller", Some("cpu-stage3")).unwrap()),
-            None,
-        )
-        .unwrap() else {
-            panic!("the controller's third stage is a controller run");
-        };
-        assert_eq!(
-            stage3.task.net, ct.task.net,
-            "the third stage continues the same network"
-        );
-        assert_eq!(
-            stage3.task.dagger.init.as_deref(),
-            Some(Path::new("../runs/controller-2/model")),
-            "it starts from the second stage's model folder, where the README's command puts it"
-        );
-        assert_eq!(
-            stage3.task.dagger.time_limit.steps(),
+            stage("cpu-stage3").task.dagger.time_limit.steps(),
             2400,
             "120 s training episodes"
         );
