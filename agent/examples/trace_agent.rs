@@ -1,8 +1,9 @@
 //! Prints one episode of the oracle planner with a controller (the scripted one by default, or
 //! the learned one of `models/controller`), one line per instruction issued (or every step
 //! with `V=1`): pose, goal, box poses, rewards; with `V=1` also the walker's velocity along
-//! the move and what the scripted controller would command from there (the learned
-//! controller's teacher). A debugging aid for controller work.
+//! the move, what the scripted controller would command from there (the learned
+//! controller's teacher) and the action the controller then executed. A debugging aid for
+//! controller work.
 //!
 //! `cargo run --release -p mujoban-agent --example trace_agent -- DIFFICULTY EPISODE [MAX_STEPS] [scripted|learned]`
 //! (EPISODE is the index of the evaluation episode, as in `mujoban eval`; the learned
@@ -42,18 +43,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let seed = eval_seed(&EvalConfig::default(), Some(difficulty), episode);
     let mut issued = u32::MAX;
     let mut teacher = ScriptedController::default();
+    let mut previous_label: Option<[f32; 2]> = None;
     let mut observer = |o: &Observed<'_>| -> Result<(), ObserverError> {
         let stats = o.instructions.stats(0);
         if o.steps[0] == 0 {
             println!("{}", o.envs[0].level().expect("reset"));
         }
         let obs = o.batch.slot(0);
+        if verbose {
+            // The action just executed was chosen at the previous observation, where the
+            // teacher's label was `previous_label`.
+            if let Some(label) = previous_label.take() {
+                println!(
+                    "  executed (roll, steer) = ({:.2}, {:.2}) where the teacher said ({:.2}, {:.2})",
+                    o.actions[0], o.actions[1], label[0], label[1]
+                );
+            }
+        }
         if verbose && let Some(goal) = o.instructions.goal(0) {
             if stats.issued != issued {
                 teacher.begin(goal, &obs);
             }
             let mut label = [0.0f32; 2];
             teacher.act(goal, &obs, &mut label);
+            previous_label = Some(label);
             let along = Vec2::from_slice(&obs.walker_velocity[..2]).dot(goal.heading());
             println!(
                 "  velocity along the move {along:.2} m/s, teacher (roll, steer) = ({:.2}, {:.2})",

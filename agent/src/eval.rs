@@ -247,6 +247,9 @@ pub struct Observed<'a> {
     pub steps: &'a [u32],
     /// Sum of rewards so far in each slot's episode.
     pub returns: &'a [f32],
+    /// The walker actions of the step just taken, `[B * 2]` (roll, steer; zero after the
+    /// reset).
+    pub actions: &'a [f32],
     /// The agent (e.g. for its perception's current estimate, [`Agent::belief`]).
     pub agent: &'a dyn Agent,
 }
@@ -292,22 +295,27 @@ where
     let mut records: Vec<Option<EpisodeRecord>> = vec![None; seeds.len()];
     let mut actions = vec![0.0f32; slots * action_dim];
     let mut reseed: Vec<(usize, u64)> = Vec::new();
-    let mut observe =
-        |ienv: &InstructionEnv<E>, steps: &[u32], returns: &[f32], agent: &dyn Agent| -> Result<()> {
-            if let Some(f) = observer.as_mut() {
-                f(&Observed {
-                    batch: ienv.batch(),
-                    instructions: ienv.instructions(),
-                    envs: ienv.envs(),
-                    steps,
-                    returns,
-                    agent,
-                })
-                .map_err(Error::Observer)?;
-            }
-            Ok(())
-        };
-    observe(&ienv, &steps, &reward, &*agent)?;
+    let mut observe = |ienv: &InstructionEnv<E>,
+                       steps: &[u32],
+                       returns: &[f32],
+                       actions: &[f32],
+                       agent: &dyn Agent|
+     -> Result<()> {
+        if let Some(f) = observer.as_mut() {
+            f(&Observed {
+                batch: ienv.batch(),
+                instructions: ienv.instructions(),
+                envs: ienv.envs(),
+                steps,
+                returns,
+                actions,
+                agent,
+            })
+            .map_err(Error::Observer)?;
+        }
+        Ok(())
+    };
+    observe(&ienv, &steps, &reward, &actions, &*agent)?;
     while job.iter().any(Option::is_some) {
         let (batch, instructions) = ienv.parts();
         agent.act(batch, instructions, &mut actions)?;
@@ -320,7 +328,7 @@ where
             reward[i] += batch.rewards[i];
             steps[i] += 1;
         }
-        observe(&ienv, &steps, &reward, &*agent)?;
+        observe(&ienv, &steps, &reward, &actions, &*agent)?;
         let batch = ienv.batch();
         for i in 0..slots {
             let Some(j) = job[i] else { continue };

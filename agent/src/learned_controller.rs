@@ -1,16 +1,19 @@
 //! The learned controller and its completion predictor (AGENT.md section 2): the network
 //! ([`net`]), its inputs ([`inputs`]), the `cpu` recipe's DAgger run from the scripted
-//! controller ([`dagger`], with its [`dataset`]) and the deployable [`LearnedController`].
+//! controller ([`dagger`], with its [`dataset`]), its MPO fine-tuning with the asymmetric
+//! critic ([`mpo`], on the [`privileged`] inputs) and the deployable [`LearnedController`].
 
 pub mod config;
 pub mod controller;
 pub mod dagger;
 pub mod dataset;
 pub mod inputs;
+mod mpo;
 pub mod net;
+pub mod privileged;
 pub mod task;
 
-pub use config::ControllerDaggerConfig;
+pub use config::{ControllerDaggerConfig, ControllerMpoConfig};
 pub use controller::{LearnedController, RETRY_NOISE};
 pub use dagger::{ControllerCounters, ControllerDagger};
 pub use net::{ControllerNet, ControllerNetConfig};

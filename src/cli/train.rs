@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 12] = [
+pub const PRESETS: [(&str, &str); 15] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
@@ -46,6 +46,18 @@ pub const PRESETS: [(&str, &str); 12] = [
         include_str!("../../presets/controller-cpu-stage3.toml"),
     ),
     (
+        "controller-cpu-l1",
+        include_str!("../../presets/controller-cpu-l1.toml"),
+    ),
+    (
+        "controller-cpu-mpo",
+        include_str!("../../presets/controller-cpu-mpo.toml"),
+    ),
+    (
+        "controller-paper",
+        include_str!("../../presets/controller-paper.toml"),
+    ),
+    (
         "perception-cpu",
         include_str!("../../presets/perception-cpu.toml"),
     ),
@@ -60,7 +72,8 @@ pub struct Args {
     /// A learned module (`planner`, `controller`, `perception`) with `--preset`, or a task
     /// preset by its full name (`point-mass`, `sokoban-easy`, `planner-cpu`, `planner-cpu-dead`,
     /// `planner-cpu-dead-2`, `planner-cpu-mpo`, `planner-cpu-stage2`, `planner-paper`,
-    /// `controller-cpu`, `controller-cpu-stage2`, `controller-cpu-stage3`, `perception-cpu`).
+    /// `controller-cpu`, `controller-cpu-stage2`, `controller-cpu-stage3`, `controller-cpu-l1`,
+    /// `controller-cpu-mpo`, `controller-paper`, `perception-cpu`).
     #[arg(required_unless_present_any = ["config", "resume"])]
     target: Option<String>,
     /// The module's preset (default `cpu`): `train planner --preset cpu` reads
@@ -374,6 +387,8 @@ mod tests {
         for (name, init) in [
             ("cpu-stage2", "../runs/controller/model"),
             ("cpu-stage3", "../runs/controller-2/model"),
+            ("cpu-l1", "../runs/controller-3/model"),
+            ("cpu-mpo", "../runs/controller-3/model"),
         ] {
             let c = stage(name);
             assert_eq!(
@@ -391,6 +406,27 @@ mod tests {
             2400,
             "120 s training episodes"
         );
+        assert!(
+            ct.task.mpo.is_none() && stage("cpu-stage3").task.mpo.is_none(),
+            "imitation"
+        );
+        let mpo = stage("cpu-mpo");
+        assert!(mpo.task.mpo.is_some(), "cpu-mpo fine-tunes with MPO");
+        assert_eq!(
+            stage("cpu-l1").task.dagger.imitation_loss,
+            mujoban_agent::learned_controller::config::ImitationLoss::L1
+        );
+        assert_eq!(
+            mpo.task.dagger.teacher_share(0),
+            0.0,
+            "the student executes everything"
+        );
+        let paper = stage("paper");
+        assert!(
+            paper.task.mpo.is_some() && paper.task.dagger.init.is_none(),
+            "MPO from scratch"
+        );
+        assert_eq!(paper.task.dagger.teacher_share(0), 0.0);
         let RunConfig::Perception(pc) =
             load_config(Some(&preset_name("perception", None).unwrap()), None).unwrap()
         else {

@@ -1,5 +1,5 @@
-//! The learned controller: its DAgger run resumes exactly at a segment boundary and a second
-//! stage starts from a model folder's weights, its model folder round-trips, stepping slots
+//! The learned controller: its DAgger run and its MPO fine-tuning resume exactly at a segment
+//! boundary and a second stage starts from a model folder's weights, its model folder round-trips, stepping slots
 //! one at a time equals stepping them together, the agent built on it drives the pixel
 //! world through the completion predictor, and it adds noise only to retries after a timeout.
 
@@ -9,11 +9,13 @@ use mujoban_agent::learned_controller::dataset::Dataset;
 use mujoban_agent::learned_controller::inputs::{FEATURES, IMAGE_BYTES};
 use mujoban_agent::learned_controller::net::SlotState;
 use mujoban_agent::learned_controller::{
-    ControllerDagger, ControllerDaggerConfig, ControllerNet, ControllerNetConfig, LearnedController,
-    RETRY_NOISE,
+    ControllerDagger, ControllerDaggerConfig, ControllerMpoConfig, ControllerNet, ControllerNetConfig,
+    LearnedController, RETRY_NOISE,
 };
 use mujoban_agent::{Agent, OraclePlanner};
+use mujoban_learn::mpo::MpoConfig;
 use mujoban_learn::nn::ResNetConfig;
+use mujoban_learn::run::{Metric, read_metrics};
 use mujoban_learn::run::{RunDir, StopFlag};
 use mujoban_levels::Difficulty;
 use mujoban_render::{PixelConfig, PixelVecEnv};
@@ -74,17 +76,32 @@ fn fingerprint(net: &ControllerNet) -> Vec<f32> {
         .collect()
 }
 
-#[test]
-#[cfg_attr(
-    mujoban_skip_gpu_tests,
-    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
-)]
-fn dagger_resumed_at_a_segment_boundary_equals_the_uninterrupted_run() {
+fn tiny_mpo() -> ControllerMpoConfig {
+    ControllerMpoConfig {
+        mpo: MpoConfig {
+            action_samples: 4,
+            ..MpoConfig::default()
+        },
+        critic_hidden: vec![16],
+        target_update_period: 3,
+        critic_warmup: 10,
+        ..ControllerMpoConfig::default()
+    }
+}
+
+/// Runs `name`'s tiny run whole, and again in two halves with a resume at the segment
+/// boundary between them; checks that both end in the same state and returns the whole
+/// run and its folder.
+fn resumed_equals_whole(
+    name: &str,
+    mpo: Option<ControllerMpoConfig>,
+) -> (ControllerDagger, std::path::PathBuf) {
     let stop = StopFlag::new();
-    let whole_dir = scratch("whole");
+    let whole_dir = scratch(&format!("{name}-whole"));
     let mut whole = ControllerDagger::new(
         tiny_dagger(),
         tiny_net(),
+        mpo.clone(),
         Some(RunDir::create(&whole_dir).unwrap()),
     )
     .unwrap();
@@ -98,15 +115,15 @@ fn dagger_resumed_at_a_segment_boundary_equals_the_uninterrupted_run() {
         "the learner changed the weights"
     );
 
-    let part_dir = scratch("part");
+    let part_dir = scratch(&format!("{name}-part"));
     let part_run = RunDir::create(&part_dir).unwrap();
     part_run.save_config(&tiny_dagger()).unwrap();
-    let mut first = ControllerDagger::new(tiny_dagger(), tiny_net(), Some(part_run)).unwrap();
+    let mut first = ControllerDagger::new(tiny_dagger(), tiny_net(), mpo.clone(), Some(part_run)).unwrap();
     let half = first.run(240, &stop).unwrap();
     assert_eq!(half.env_steps, 240);
     drop(first);
     let mut second =
-        ControllerDagger::resume(tiny_dagger(), tiny_net(), RunDir::open(&part_dir).unwrap()).unwrap();
+        ControllerDagger::resume(tiny_dagger(), tiny_net(), mpo, RunDir::open(&part_dir).unwrap()).unwrap();
     let resumed = second.run(u64::MAX, &stop).unwrap();
     assert_eq!(
         (
@@ -130,6 +147,16 @@ fn dagger_resumed_at_a_segment_boundary_equals_the_uninterrupted_run() {
     let d: &Dataset = second.dataset();
     assert!(d == whole.dataset(), "same dataset");
     assert!(whole_dir.join("model").join("weights.bpk").exists());
+    (whole, whole_dir)
+}
+
+#[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
+fn dagger_resumed_at_a_segment_boundary_equals_the_uninterrupted_run() {
+    let (whole, whole_dir) = resumed_equals_whole("dagger", None);
 
     // A second stage starts from a model folder's weights (not the seed's initialisation),
     // and refuses a folder of another shape.
@@ -138,7 +165,7 @@ fn dagger_resumed_at_a_segment_boundary_equals_the_uninterrupted_run() {
         init: Some(whole_dir.join("model")),
         ..tiny_dagger()
     };
-    let continued = ControllerDagger::new(stage2.clone(), tiny_net(), None).unwrap();
+    let continued = ControllerDagger::new(stage2.clone(), tiny_net(), None, None).unwrap();
     assert_eq!(fingerprint(&continued.net()), fingerprint(&whole.net()));
     let fresh = ControllerDagger::new(
         ControllerDaggerConfig {
@@ -147,6 +174,7 @@ fn dagger_resumed_at_a_segment_boundary_equals_the_uninterrupted_run() {
         },
         tiny_net(),
         None,
+        None,
     )
     .unwrap();
     assert_ne!(fingerprint(&fresh.net()), fingerprint(&whole.net()));
@@ -154,10 +182,43 @@ fn dagger_resumed_at_a_segment_boundary_equals_the_uninterrupted_run() {
         lstm_hidden: 12,
         ..tiny_net()
     };
-    let e = ControllerDagger::new(stage2, wider, None)
+    let e = ControllerDagger::new(stage2, wider, None, None)
         .err()
         .expect("a shape mismatch");
     assert!(e.to_string().contains("another shape"), "{e}");
+}
+
+/// MPO fine-tuning (critic, targets, duals, the rows' outcomes) resumes exactly as well, and
+/// its log shows the critic learning from the first learner step and the policy's MPO terms
+/// only after the critic's warm-up.
+#[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
+fn mpo_fine_tuning_resumed_at_a_segment_boundary_equals_the_uninterrupted_run() {
+    let (whole, dir) = resumed_equals_whole("mpo", Some(tiny_mpo()));
+    let lines = read_metrics(&dir.join("metrics.jsonl")).unwrap();
+    assert!(!lines.is_empty());
+    assert!(
+        lines.iter().all(|l| l.values.contains_key(&Metric::LossCritic)),
+        "every line has a critic loss"
+    );
+    let warmup = tiny_mpo().critic_warmup;
+    for l in lines.iter().filter(|l| l.learner_steps <= warmup) {
+        assert_eq!(
+            l.values.get(&Metric::KlMean),
+            Some(&0.0),
+            "the policy stands still in the warm-up: {l:?}"
+        );
+    }
+    let last = lines.last().unwrap();
+    assert!(last.learner_steps > tiny_mpo().critic_warmup + 5, "{last:?}");
+    for m in [Metric::KlMean, Metric::Temperature, Metric::QMean] {
+        let v = last.values.get(&m).copied().unwrap_or(f64::NAN);
+        assert!(v.is_finite(), "{m:?} = {v} after the warm-up");
+    }
+    assert!(whole.counters().learner_steps > 0);
 }
 
 #[test]

@@ -133,6 +133,23 @@ pub struct MpoStats {
     pub kl_q: f32,
 }
 
+impl MpoStats {
+    /// The figures every MPO loss has, as metrics (the standard-deviation multiplier and KL,
+    /// continuous only, are left to the caller).
+    pub fn metrics(&self) -> Vec<(crate::run::Metric, f64)> {
+        use crate::run::Metric;
+        vec![
+            (Metric::LossPolicy, self.loss_policy as f64),
+            (Metric::LossTemperature, self.loss_temperature as f64),
+            (Metric::LossAlpha, self.loss_alpha as f64),
+            (Metric::Temperature, self.temperature as f64),
+            (Metric::AlphaMean, self.alpha_mean as f64),
+            (Metric::KlMean, self.kl_mean as f64),
+            (Metric::KlQ, self.kl_q as f64),
+        ]
+    }
+}
+
 /// `logsumexp` along `dim`, keeping the dimension; stable for large inputs.
 pub(crate) fn logsumexp<const D: usize>(x: Tensor<D>, dim: usize) -> Tensor<D> {
     let max = x.clone().max_dim(dim).detach();

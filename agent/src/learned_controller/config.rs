@@ -1,7 +1,9 @@
-//! Settings of the controller's DAgger run (the `[task.dagger]` table of a controller preset)
-//! and its teacher schedule.
+//! Settings of the controller's training run: the actors and the imitation learner (the
+//! `[task.dagger]` table of a controller preset) with the teacher schedule, and the optional
+//! MPO learner that replaces imitation (`[task.mpo]`).
 
 use crate::error::{Error, Result};
+use mujoban_learn::mpo::MpoConfig;
 use mujoban_sim::TimeLimit;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -52,6 +54,8 @@ pub struct ControllerDaggerConfig {
     pub lr: f64,
     /// Weight of the completion loss against the action loss (default 0.5).
     pub completion_weight: f32,
+    /// The imitation loss on the actions (default `mse`).
+    pub imitation_loss: ImitationLoss,
     /// Learner steps between metrics lines (default 25).
     pub log_every: u64,
     /// Env steps between checkpoints, each starting fresh episodes (default 20,000).
@@ -87,6 +91,7 @@ impl Default for ControllerDaggerConfig {
             samples_per_insert: 3.0,
             lr: 5e-4,
             completion_weight: 0.5,
+            imitation_loss: ImitationLoss::Mse,
             log_every: 25,
             segment_steps: 20_000,
             keep_checkpoints: 1,
@@ -144,6 +149,97 @@ impl ControllerDaggerConfig {
     }
 }
 
+/// The loss between the student's mean action and the teacher's label.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ImitationLoss {
+    /// Squared error: where the labels of like-looking states disagree, the fit is their
+    /// mean.
+    #[default]
+    Mse,
+    /// Absolute error: the fit is their median per action dimension, one of the commands
+    /// when most labels agree, rather than their average.
+    L1,
+}
+
+/// Settings of MPO fine-tuning with the asymmetric critic (the `[task.mpo]` table). With it
+/// the learner trains the policy head by MPO on the executed actions and the controller's
+/// rewards instead of imitating the teacher; the actors, windows, learning rate of the
+/// network and the completion loss stay those of `[task.dagger]`.
+///
+/// The policy is a Gaussian around the network's mean with the fixed standard deviation
+/// `dagger.explore_std` (the actors' noise): the network has no std head, so MPO here moves
+/// the mean only, under its mean-KL bound.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerMpoConfig {
+    /// The E-step and KL bounds (AGENT.md section 8; `epsilon_std` and `init_alpha_std` are
+    /// unused with the fixed std).
+    pub mpo: MpoConfig,
+    /// Discount per control step (default 0.99).
+    pub discount: f32,
+    /// Steps of the bootstrapped return, at most (default 5; shorter at a window's end).
+    pub n_step: usize,
+    /// Hidden layers of the critic MLP (default `[256, 256]`).
+    pub critic_hidden: Vec<usize>,
+    /// Adam learning rate of the critic (default 3e-4).
+    pub critic_lr: f64,
+    /// Adam learning rate of the duals (default 1e-2).
+    pub dual_lr: f64,
+    /// Global gradient-norm bound of the network and of the critic (default 40).
+    pub grad_clip: f32,
+    /// Learner steps between copies of the online networks into the targets (default 100).
+    pub target_update_period: u64,
+    /// Learner steps in which only the critic and the temperature learn, before the network
+    /// does (default 500): a critic fitted from scratch is no guide at first. The network
+    /// (its completion head included) is not stepped at all then, so that its optimiser's
+    /// moment estimates start on the policy's gradients, not on the completion loss's much
+    /// smaller ones (which, measured, let the first policy steps move the mean by 0.16 in
+    /// 50 learner steps, a KL of 1.28 nats against a bound of 0.005).
+    pub critic_warmup: u64,
+}
+
+impl Default for ControllerMpoConfig {
+    fn default() -> Self {
+        ControllerMpoConfig {
+            mpo: MpoConfig::default(),
+            discount: 0.99,
+            n_step: 5,
+            critic_hidden: vec![256, 256],
+            critic_lr: 3e-4,
+            dual_lr: 1e-2,
+            grad_clip: 40.0,
+            target_update_period: 100,
+            critic_warmup: 500,
+        }
+    }
+}
+
+impl ControllerMpoConfig {
+    /// Checks ranges.
+    pub fn validate(&self) -> Result<()> {
+        self.mpo.validate()?;
+        let bad = |field: &str, why: &str| Err(Error::Config(format!("mpo.{field} {why}")));
+        if !(self.discount > 0.0 && self.discount <= 1.0) {
+            return bad("discount", "must be in (0, 1]");
+        }
+        if self.n_step == 0 || self.target_update_period == 0 {
+            return bad("n_step / target_update_period", "must be positive");
+        }
+        if self.critic_hidden.is_empty() || self.critic_hidden.contains(&0) {
+            return bad("critic_hidden", "must list positive layer widths");
+        }
+        let rates = [self.critic_lr, self.dual_lr];
+        if !rates.iter().all(|r| r.is_finite() && *r > 0.0) {
+            return bad("critic_lr / dual_lr", "must be positive");
+        }
+        if self.grad_clip.is_nan() || self.grad_clip <= 0.0 {
+            return bad("grad_clip", "must be positive");
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -167,5 +263,39 @@ mod tests {
             ..ControllerDaggerConfig::default()
         };
         assert!(bad.validate().is_err());
+    }
+
+    #[test]
+    fn the_imitation_loss_is_named_in_lowercase() {
+        let c: ControllerDaggerConfig = toml::from_str("imitation_loss = \"l1\"").unwrap();
+        assert_eq!(c.imitation_loss, ImitationLoss::L1);
+        let c: ControllerDaggerConfig = toml::from_str("").unwrap();
+        assert_eq!(c.imitation_loss, ImitationLoss::Mse);
+        assert!(toml::from_str::<ControllerDaggerConfig>("imitation_loss = \"huber\"").is_err());
+    }
+
+    #[test]
+    fn mpo_settings_are_checked() {
+        assert!(ControllerMpoConfig::default().validate().is_ok());
+        for bad in [
+            ControllerMpoConfig {
+                discount: 1.5,
+                ..ControllerMpoConfig::default()
+            },
+            ControllerMpoConfig {
+                n_step: 0,
+                ..ControllerMpoConfig::default()
+            },
+            ControllerMpoConfig {
+                critic_hidden: vec![],
+                ..ControllerMpoConfig::default()
+            },
+            ControllerMpoConfig {
+                grad_clip: f32::NAN,
+                ..ControllerMpoConfig::default()
+            },
+        ] {
+            assert!(bad.validate().is_err(), "{bad:?}");
+        }
     }
 }

@@ -21,17 +21,24 @@
 //! `burn_in` steps of a window (from the stored, possibly stale, state) unscored unless an
 //! instruction starts before them.
 //!
+//! With a `[task.mpo]` table the learner is MPO with the asymmetric critic instead
+//! ([`super::mpo`]): the rows then also carry the executed action, the critic's privileged
+//! inputs and the controller's reward, and the action loss is MPO's; the teacher still labels
+//! every step, and the distance of the policy's mean to its labels is logged, not trained.
+//!
 //! Acting and learning alternate by counters only. Every `segment_steps` env steps the run
 //! checkpoints (network, optimiser, dataset, generator, counters) and starts fresh episodes
 //! in every slot; a run resumed from such a checkpoint continues exactly as the uninterrupted
 //! one (physics worlds are not saved: the segment boundary is where none is running).
 
-use super::config::ControllerDaggerConfig;
-use super::dataset::{Dataset, Row, Windows};
+use super::config::{ControllerDaggerConfig, ControllerMpoConfig, ImitationLoss};
+use super::dataset::{Dataset, Outcome, Row, Windows};
 use super::inputs::{FEATURES, IMAGE_BYTES, IMAGE_SIZE, downsample, write_features};
+use super::mpo::{ControllerMpo, MpoBatch};
 use super::net::{
     ACTIONS, ControllerModel, ControllerNet, ControllerNetConfig, SlotState, init_model, state_tensor,
 };
+use super::privileged::{CRITIC_FEATURES, write_critic_features};
 use crate::controller::Controller;
 use crate::error::{Error, Result};
 use crate::oracle::OraclePlanner;
@@ -51,6 +58,7 @@ use mujoban_sim::instruction::{CompletionSource, Instruction, InstructionConfig,
 use mujoban_sim::{BatchEnv, EnvConfig, VecEnv};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// Counters of a run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -78,6 +86,9 @@ struct Window {
     loss_action: f64,
     loss_completion: f64,
     learner: u64,
+    /// Sums and counts of the MPO learner's figures, by metric name.
+    #[serde(default)]
+    learned: BTreeMap<String, (f64, u64)>,
     #[serde(flatten)]
     mark: LineMark,
 }
@@ -123,13 +134,18 @@ pub struct ControllerDagger {
     counters: ControllerCounters,
     window: Window,
     log: RunLog,
+    mpo: Option<ControllerMpo>,
+    /// Per slot: a row with an action was pushed this step (its outcome follows the step).
+    acted: Vec<bool>,
 }
 
 impl ControllerDagger {
-    /// A new run (in `run`, if given: it must hold no checkpoint yet).
+    /// A new run (in `run`, if given: it must hold no checkpoint yet); with `mpo` the learner
+    /// is MPO with the asymmetric critic instead of imitation.
     pub fn new(
         config: ControllerDaggerConfig,
         net_config: ControllerNetConfig,
+        mpo: Option<ControllerMpoConfig>,
         run: Option<RunDir>,
     ) -> Result<ControllerDagger> {
         config.validate()?;
@@ -141,6 +157,17 @@ impl ControllerDagger {
             mujoban_learn::run::ensure_shape(dir, &net_config, "dagger.init")?;
             model = mujoban_learn::run::load_weights(dir, model)?;
         }
+        let mpo = match mpo {
+            Some(m) => Some(ControllerMpo::new(
+                m,
+                config.explore_std,
+                &model,
+                config.seed,
+                &device,
+            )?),
+            None => None,
+        };
+        let critic_len = if mpo.is_some() { CRITIC_FEATURES } else { 0 };
         let env_config = EnvConfig {
             time_limit: config.time_limit,
             ..EnvConfig::default()
@@ -171,7 +198,14 @@ impl ControllerDagger {
             })
             .collect();
         let mut t = ControllerDagger {
-            dataset: Dataset::new(config.envs, config.dataset_capacity, 2 * net_config.lstm_hidden),
+            dataset: Dataset::new(
+                config.envs,
+                config.dataset_capacity,
+                2 * net_config.lstm_hidden,
+                critic_len,
+            ),
+            acted: vec![false; config.envs],
+            mpo,
             rng: SeededRng::new(config.seed ^ 0xc0_471e),
             env,
             slots,
@@ -192,12 +226,16 @@ impl ControllerDagger {
     pub fn resume(
         config: ControllerDaggerConfig,
         net_config: ControllerNetConfig,
+        mpo: Option<ControllerMpoConfig>,
         run: RunDir,
     ) -> Result<ControllerDagger> {
         let r = RunLog::latest_checkpoint(&run)?;
-        let mut t = ControllerDagger::new(config, net_config, None)?;
+        let mut t = ControllerDagger::new(config, net_config, mpo, None)?;
         t.model = r.module("controller", t.model.clone())?;
         t.opt = r.optimizer("controller_opt", AdamConfig::new().init())?;
+        if let Some(m) = &mut t.mpo {
+            m.load(&r)?;
+        }
         let path = r.path("dataset.bin");
         let file =
             std::fs::File::open(&path).map_err(|e| Error::Model(format!("{}: {e}", path.display())))?;
@@ -242,6 +280,7 @@ impl ControllerDagger {
 
     /// Fresh episodes in every slot.
     fn new_segment(&mut self) -> Result<()> {
+        self.dataset.cut_all();
         let seeds: Vec<u64> = (0..self.slots.len()).map(|_| self.next_seed()).collect();
         self.env.reset_with_seeds(&seeds)?;
         for s in &mut self.slots {
@@ -323,18 +362,16 @@ impl ControllerDagger {
         let mut completed_now = vec![false; b];
         if !continuing.is_empty() {
             let mut features = vec![0.0f32; continuing.len() * FEATURES];
+            let c = self.critic_len();
+            let mut critic = vec![0.0f32; continuing.len() * c];
             let mut imgs = Vec::with_capacity(continuing.len() * IMAGE_BYTES);
             let before: Vec<SlotState> = continuing.iter().map(|&i| self.slots[i].state.clone()).collect();
             for (k, &i) in continuing.iter().enumerate() {
                 let goal = *self.env.instructions().goal(i).expect("filtered");
                 let obs = self.env.batch().slot(i);
-                write_features(
-                    &goal,
-                    &obs,
-                    false,
-                    self.slots[i].steps,
-                    &mut features[k * FEATURES..(k + 1) * FEATURES],
-                );
+                let f = &mut features[k * FEATURES..(k + 1) * FEATURES];
+                write_features(&goal, &obs, false, self.slots[i].steps, f);
+                self.write_critic(&goal, &obs, f, &mut critic, k);
                 imgs.extend_from_slice(&small[i * IMAGE_BYTES..(i + 1) * IMAGE_BYTES]);
             }
             let mut states: Vec<SlotState> = before.clone();
@@ -362,6 +399,8 @@ impl ControllerDagger {
                     label,
                     weight,
                     start: false,
+                    executed: [0.0; ACTIONS],
+                    critic: &critic[k * c..(k + 1) * c],
                 };
                 if ends {
                     if !s.teacher_drives {
@@ -383,6 +422,7 @@ impl ControllerDagger {
             .collect();
         if !pending.is_empty() {
             let mut features = vec![0.0f32; pending.len() * FEATURES];
+            let mut critic = vec![0.0f32; pending.len() * self.critic_len()];
             let mut imgs = Vec::with_capacity(pending.len() * IMAGE_BYTES);
             for (k, &i) in pending.iter().enumerate() {
                 if self.env.batch().is_first(i) {
@@ -406,13 +446,10 @@ impl ControllerDagger {
                     self.window.student_issued += 1;
                 }
                 self.counters.instructions += 1;
-                write_features(
-                    &goal,
-                    &obs,
-                    completed_now[i],
-                    0,
-                    &mut features[k * FEATURES..(k + 1) * FEATURES],
-                );
+                let f = &mut features[k * FEATURES..(k + 1) * FEATURES];
+                write_features(&goal, &obs, completed_now[i], 0, f);
+                let obs = self.env.batch().slot(i);
+                self.write_critic(&goal, &obs, f, &mut critic, k);
                 imgs.extend_from_slice(&small[i * IMAGE_BYTES..(i + 1) * IMAGE_BYTES]);
             }
             let mut states: Vec<SlotState> = pending.iter().map(|&i| self.slots[i].state.clone()).collect();
@@ -423,6 +460,7 @@ impl ControllerDagger {
                 let goal = *self.env.instructions().goal(i).expect("issued");
                 let obs = self.env.batch().slot(i);
                 let label = goal.is_complete(&obs);
+                let c = self.critic_len();
                 let mut row = Row {
                     image: &imgs[k * IMAGE_BYTES..(k + 1) * IMAGE_BYTES],
                     features: &features[k * FEATURES..(k + 1) * FEATURES],
@@ -432,6 +470,8 @@ impl ControllerDagger {
                     label,
                     weight: 1.0,
                     start: true,
+                    executed: [0.0; ACTIONS],
+                    critic: &critic[k * c..(k + 1) * c],
                 };
                 count_prediction(&mut self.window, out[k].completion > 0.5, label);
                 self.drive(i, &mut row, &states[k], out[k].mean, &mut actions);
@@ -445,6 +485,7 @@ impl ControllerDagger {
             }
         }
         self.env.step(&actions)?;
+        self.record_outcomes();
         self.counters.env_steps += b as u64;
         self.log.progress(self.counters.env_steps, || {
             format!(
@@ -474,12 +515,56 @@ impl ControllerDagger {
         s.state = state.clone();
         s.steps += 1;
         let executed = if s.teacher_drives { None } else { Some(mean) };
-        self.executed(
-            executed,
-            &row.action,
-            &mut actions[i * ACTIONS..(i + 1) * ACTIONS],
-        );
+        let out = &mut actions[i * ACTIONS..(i + 1) * ACTIONS];
+        self.executed(executed, &row.action, out);
+        row.executed.copy_from_slice(out);
         self.dataset.push(i, row);
+        self.acted[i] = true;
+    }
+
+    /// Values per row of the critic's inputs (0 without an MPO learner).
+    fn critic_len(&self) -> usize {
+        if self.mpo.is_some() { CRITIC_FEATURES } else { 0 }
+    }
+
+    /// Writes the critic's inputs of the `k`-th row of a phase into `critic` (nothing without
+    /// an MPO learner).
+    fn write_critic(
+        &self,
+        goal: &mujoban_sim::instruction::Goal,
+        obs: &mujoban_sim::ObsView,
+        features: &[f32],
+        critic: &mut [f32],
+        k: usize,
+    ) {
+        let c = self.critic_len();
+        if c > 0 {
+            write_critic_features(goal, obs, features, &mut critic[k * c..(k + 1) * c]);
+        }
+    }
+
+    /// After the env step: the outcome of every row that took an action on it. The
+    /// controller's episode ends where the privileged test first holds (the instruction's
+    /// reward includes the +4), where the instruction timed out, or where the level was
+    /// solved; an episode cut by its time limit leaves the row without a next one.
+    fn record_outcomes(&mut self) {
+        for i in 0..self.acted.len() {
+            if !std::mem::take(&mut self.acted[i]) {
+                continue;
+            }
+            let out = self.env.instructions().outputs();
+            let label = out.completed_label[i] != 0;
+            let ended = out.ended[i] != 0;
+            let terminal = label || (ended && out.discount[i] == 0.0);
+            self.dataset.set_outcome(
+                i,
+                Outcome {
+                    reward: out.reward[i],
+                    terminal,
+                    cut: ended && !terminal,
+                },
+            );
+        }
     }
 
     /// Writes the executed action: the teacher's (`student` is `None`) or the student's mean
@@ -530,13 +615,20 @@ impl ControllerDagger {
         let scored_actions = act_mask.iter().sum::<f32>().max(1.0);
         let comp_mask: Vec<f32> = mask.iter().zip(&w.weights).map(|(m, w)| m * w).collect();
         let scored_completion = comp_mask.iter().sum::<f32>().max(1.0);
+        let mpo_inputs = self
+            .mpo
+            .as_ref()
+            .map(|_| (x.clone(), f.clone(), state.clone(), starts.clone()));
         let out = self.model.forward(x, f, Some(state), starts);
         let target = matrix(&w.actions, n * t, ACTIONS, d)?.reshape([n, t, ACTIONS]);
         let act_mask_t = matrix(&act_mask, n, t, d)?;
-        let se = (out.mean - target)
-            .powf_scalar(2.0)
-            .sum_dim(2)
-            .squeeze_dim::<2>(2);
+        let mean = out.mean.clone();
+        let error = out.mean - target;
+        let error = match self.config.imitation_loss {
+            ImitationLoss::Mse => error.powf_scalar(2.0),
+            ImitationLoss::L1 => error.abs(),
+        };
+        let se = error.sum_dim(2).squeeze_dim::<2>(2);
         let loss_action = (se * act_mask_t).sum().div_scalar(scored_actions);
         let logit = out.completion.squeeze_dim::<2>(2);
         let y = matrix(&w.labels, n, t, d)?;
@@ -545,9 +637,48 @@ impl ControllerDagger {
         let loss_completion = (bce * matrix(&comp_mask, n, t, d)?)
             .sum()
             .div_scalar(scored_completion);
-        let loss = loss_action.clone() + loss_completion.clone().mul_scalar(self.config.completion_weight);
-        let grads = GradientsParams::from_grads(loss.backward(), &self.model);
-        self.model = self.opt.step(self.config.lr, self.model.clone(), grads);
+        let completion = loss_completion.clone().mul_scalar(self.config.completion_weight);
+        match (&mut self.mpo, mpo_inputs) {
+            (Some(mpo), Some((images, features, state, starts))) => {
+                // MPO replaces imitation: the teacher's distance is only measured.
+                let step = mpo.loss(
+                    MpoBatch {
+                        windows: &w,
+                        shape: (n, t),
+                        images,
+                        features,
+                        state,
+                        starts,
+                        online_mean: mean,
+                        scored: &mask,
+                    },
+                    &mut self.rng,
+                )?;
+                let mut grads = (step.total + completion).backward();
+                let mut g_model = GradientsParams::from_module(&mut grads, &self.model);
+                let norm = mpo.clip_network(&mut g_model, &self.model);
+                let norm_critic = mpo.apply(&mut grads);
+                if mpo.policy_learns() {
+                    self.model = self.opt.step(self.config.lr, self.model.clone(), g_model);
+                }
+                mpo.end_step(&self.model);
+                let learned = &mut self.window.learned;
+                let figures = step.metrics.into_iter().chain([
+                    (Metric::GradNormPolicy, norm as f64),
+                    (Metric::GradNormCritic, norm_critic as f64),
+                ]);
+                for (m, v) in figures {
+                    let e = learned.entry(m.name().to_string()).or_default();
+                    e.0 += v;
+                    e.1 += 1;
+                }
+            }
+            _ => {
+                let loss = loss_action.clone() + completion;
+                let grads = GradientsParams::from_grads(loss.backward(), &self.model);
+                self.model = self.opt.step(self.config.lr, self.model.clone(), grads);
+            }
+        }
         let scalar = |t: Tensor<1>| t.into_data().try_to_vec::<f32>().expect("float loss")[0] as f64;
         self.window.loss_action += scalar(loss_action);
         self.window.loss_completion += scalar(loss_completion);
@@ -595,6 +726,11 @@ impl ControllerDagger {
             Metric::TeacherShare,
             self.config.teacher_share(self.counters.env_steps),
         );
+        for (name, (sum, count)) in &w.learned {
+            if let (Some(m), true) = (Metric::from_name(name), *count > 0) {
+                v.insert(m, sum / *count as f64);
+            }
+        }
         *w = Window {
             mark: w.mark,
             ..Window::default()
@@ -613,6 +749,9 @@ impl ControllerDagger {
         let c = CheckpointWriter::begin(run, self.counters.learner_steps)?;
         c.module("controller", &self.model)?;
         c.optimizer("controller_opt", &self.opt)?;
+        if let Some(m) = &self.mpo {
+            m.save(&c)?;
+        }
         let mut bytes = Vec::new();
         self.dataset
             .save(&mut bytes)

@@ -1,7 +1,9 @@
-//! The aggregated DAgger dataset of the controller: per actor slot, a ring of the rows it
+//! The aggregated dataset of the controller's training: per actor slot, a ring of the rows it
 //! produced in order (so that fixed-length windows are contiguous in time), each row one
 //! network step: the input image and features, the recurrent state before the step (as the
-//! actor computed it), the teacher's action and the completion label.
+//! actor computed it), the teacher's action, the executed action, the completion label and,
+//! for MPO fine-tuning, the critic's privileged inputs and the step's outcome (reward, and
+//! whether the controller's episode ended or was cut there).
 //!
 //! Windows are sampled uniformly over every stored row that starts one, by a seeded
 //! generator; the oldest rows of a slot are overwritten once its ring is full.
@@ -32,6 +34,22 @@ pub struct Row<'a> {
     pub weight: f32,
     /// An instruction starts here (the state is zero).
     pub start: bool,
+    /// The action executed on this step (the teacher's or the student's with its noise).
+    pub executed: [f32; ACTIONS],
+    /// The critic's privileged inputs (empty unless the dataset keeps them).
+    pub critic: &'a [f32],
+}
+
+/// What followed a row's action, known only after the env step ([`Dataset::set_outcome`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Outcome {
+    /// The controller's reward of the step.
+    pub reward: f32,
+    /// The controller's episode ended (the instruction completed or timed out, or the level
+    /// was solved): the return is the reward alone.
+    pub terminal: bool,
+    /// The next step is not in the dataset (the episode or the segment was cut): no target.
+    pub cut: bool,
 }
 
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -40,6 +58,9 @@ struct Ring {
     features: Vec<f32>,
     states: Vec<f32>,
     actions: Vec<f32>,
+    executed: Vec<f32>,
+    critic: Vec<f32>,
+    rewards: Vec<f32>,
     flags: Vec<u8>,
     weights: Vec<f32>,
     /// Next write position.
@@ -50,6 +71,8 @@ struct Ring {
 const ACT: u8 = 1;
 const LABEL: u8 = 2;
 const START: u8 = 4;
+const TERMINAL: u8 = 8;
+const CUT: u8 = 16;
 
 /// A batch of windows, flattened `[N, T, ...]`.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -70,6 +93,12 @@ pub struct Windows {
     pub weights: Vec<f32>,
     /// `[N, T]` 1 where an instruction starts.
     pub starts: Vec<f32>,
+    /// `[N, T, 2]` executed actions.
+    pub executed: Vec<f32>,
+    /// `[N, T, critic_len]` the critic's inputs.
+    pub critic: Vec<f32>,
+    /// `[N, T]` outcomes of each row's step.
+    pub outcomes: Vec<Outcome>,
 }
 
 /// The dataset: `slots` rings of `capacity / slots` rows each.
@@ -78,17 +107,20 @@ pub struct Dataset {
     rings: Vec<Ring>,
     per_slot: usize,
     state_len: usize,
+    critic_len: usize,
     inserted: u64,
 }
 
 impl Dataset {
-    /// An empty dataset for `slots` actors, `capacity` rows in all, states of `state_len`.
-    pub fn new(slots: usize, capacity: usize, state_len: usize) -> Dataset {
+    /// An empty dataset for `slots` actors, `capacity` rows in all, states of `state_len`
+    /// and critic inputs of `critic_len` values (0 where no critic learns).
+    pub fn new(slots: usize, capacity: usize, state_len: usize, critic_len: usize) -> Dataset {
         let per_slot = (capacity / slots.max(1)).max(1);
         Dataset {
             rings: vec![Ring::default(); slots],
             per_slot,
             state_len,
+            critic_len,
             inserted: 0,
         }
     }
@@ -116,6 +148,7 @@ impl Dataset {
         assert_eq!(row.image.len(), IMAGE_BYTES);
         assert_eq!(row.features.len(), FEATURES);
         assert_eq!(row.state.len(), self.state_len);
+        assert_eq!(row.critic.len(), self.critic_len);
         let cap = self.per_slot;
         let r = &mut self.rings[slot];
         let flags = (row.act as u8 * ACT) | (row.label as u8 * LABEL) | (row.start as u8 * START);
@@ -124,6 +157,9 @@ impl Dataset {
             r.features.extend_from_slice(row.features);
             r.states.extend_from_slice(row.state);
             r.actions.extend_from_slice(&row.action);
+            r.executed.extend_from_slice(&row.executed);
+            r.critic.extend_from_slice(row.critic);
+            r.rewards.push(0.0);
             r.flags.push(flags);
             r.weights.push(row.weight);
             r.len += 1;
@@ -134,11 +170,41 @@ impl Dataset {
             let s = self.state_len;
             r.states[i * s..(i + 1) * s].copy_from_slice(row.state);
             r.actions[i * ACTIONS..(i + 1) * ACTIONS].copy_from_slice(&row.action);
+            r.executed[i * ACTIONS..(i + 1) * ACTIONS].copy_from_slice(&row.executed);
+            let k = self.critic_len;
+            r.critic[i * k..(i + 1) * k].copy_from_slice(row.critic);
+            r.rewards[i] = 0.0;
             r.flags[i] = flags;
             r.weights[i] = row.weight;
         }
         r.head = (r.head + 1) % cap;
         self.inserted += 1;
+    }
+
+    /// Records the outcome of the latest row of slot `slot` (pushed before the env step).
+    ///
+    /// # Panics
+    /// If the slot has no row.
+    pub fn set_outcome(&mut self, slot: usize, outcome: Outcome) {
+        let r = &mut self.rings[slot];
+        assert!(r.len > 0, "slot {slot} has no row");
+        let i = (r.head + self.per_slot - 1) % self.per_slot;
+        r.rewards[i] = outcome.reward;
+        r.flags[i] &= !(TERMINAL | CUT);
+        r.flags[i] |= (outcome.terminal as u8 * TERMINAL) | (outcome.cut as u8 * CUT);
+    }
+
+    /// Marks the latest row of every slot as cut unless its step was terminal (the episodes
+    /// restart at a segment boundary, so no row follows it).
+    pub fn cut_all(&mut self) {
+        for r in &mut self.rings {
+            if r.len > 0 {
+                let i = (r.head + self.per_slot - 1) % self.per_slot;
+                if r.flags[i] & TERMINAL == 0 {
+                    r.flags[i] |= CUT;
+                }
+            }
+        }
     }
 
     /// Windows of `t` rows that can start in slot `slot`'s ring.
@@ -182,7 +248,16 @@ impl Dataset {
                     .extend_from_slice(&r.features[i * FEATURES..(i + 1) * FEATURES]);
                 out.actions
                     .extend_from_slice(&r.actions[i * ACTIONS..(i + 1) * ACTIONS]);
+                out.executed
+                    .extend_from_slice(&r.executed[i * ACTIONS..(i + 1) * ACTIONS]);
+                let k = self.critic_len;
+                out.critic.extend_from_slice(&r.critic[i * k..(i + 1) * k]);
                 let f = r.flags[i];
+                out.outcomes.push(Outcome {
+                    reward: r.rewards[i],
+                    terminal: f & TERMINAL != 0,
+                    cut: f & CUT != 0,
+                });
                 out.act.push((f & ACT != 0) as u8 as f32);
                 out.labels.push((f & LABEL != 0) as u8 as f32);
                 out.starts.push((f & START != 0) as u8 as f32);
@@ -193,8 +268,8 @@ impl Dataset {
 
     /// Writes the dataset (little-endian, versioned).
     pub fn save(&self, w: &mut impl Write) -> io::Result<()> {
-        w.write_all(b"MJCD1")?;
-        for v in [self.rings.len(), self.per_slot, self.state_len] {
+        w.write_all(b"MJCD2")?;
+        for v in [self.rings.len(), self.per_slot, self.state_len, self.critic_len] {
             w.write_all(&(v as u64).to_le_bytes())?;
         }
         w.write_all(&self.inserted.to_le_bytes())?;
@@ -203,7 +278,15 @@ impl Dataset {
             w.write_all(&(r.len as u64).to_le_bytes())?;
             w.write_all(&r.images)?;
             w.write_all(&r.flags)?;
-            for v in [&r.features, &r.states, &r.actions, &r.weights] {
+            for v in [
+                &r.features,
+                &r.states,
+                &r.actions,
+                &r.weights,
+                &r.executed,
+                &r.critic,
+                &r.rewards,
+            ] {
                 for x in v.iter() {
                     w.write_all(&x.to_le_bytes())?;
                 }
@@ -216,7 +299,7 @@ impl Dataset {
     pub fn load(r: &mut impl Read) -> io::Result<Dataset> {
         let mut magic = [0u8; 5];
         r.read_exact(&mut magic)?;
-        if &magic != b"MJCD1" {
+        if &magic != b"MJCD2" {
             return Err(io::Error::new(
                 io::ErrorKind::InvalidData,
                 "not a controller dataset",
@@ -231,8 +314,9 @@ impl Dataset {
                 })
                 .collect()
         };
-        let h = u64s(4, r)?;
-        let (slots, per_slot, state_len, inserted) = (h[0] as usize, h[1] as usize, h[2] as usize, h[3]);
+        let h = u64s(5, r)?;
+        let (slots, per_slot, state_len, critic_len, inserted) =
+            (h[0] as usize, h[1] as usize, h[2] as usize, h[3] as usize, h[4]);
         let floats = |n: usize, r: &mut dyn Read| -> io::Result<Vec<f32>> {
             let mut bytes = vec![0u8; n * 4];
             r.read_exact(&mut bytes)?;
@@ -259,6 +343,9 @@ impl Dataset {
                 states: floats(len * state_len, r)?,
                 actions: floats(len * ACTIONS, r)?,
                 weights: floats(len, r)?,
+                executed: floats(len * ACTIONS, r)?,
+                critic: floats(len * critic_len, r)?,
+                rewards: floats(len, r)?,
                 head,
                 len,
             });
@@ -267,6 +354,7 @@ impl Dataset {
             rings,
             per_slot,
             state_len,
+            critic_len,
             inserted,
         })
     }
@@ -277,6 +365,7 @@ mod tests {
     use super::*;
 
     fn row(v: u8, image: &mut Vec<u8>, features: &mut Vec<f32>, state: &mut Vec<f32>) -> Row<'static> {
+        let critic: &'static [f32] = vec![v as f32 + 0.5; 3].leak();
         *image = vec![v; IMAGE_BYTES];
         *features = vec![v as f32; FEATURES];
         *state = vec![v as f32; 4];
@@ -294,15 +383,25 @@ mod tests {
             label: v.is_multiple_of(3),
             weight: 1.0 + v as f32,
             start: v.is_multiple_of(4),
+            executed: [0.5 * v as f32, 1.0],
+            critic,
         }
     }
 
     #[test]
     fn windows_are_contiguous_in_a_slot_and_the_ring_overwrites_the_oldest() {
-        let mut d = Dataset::new(2, 10, 4);
+        let mut d = Dataset::new(2, 10, 4, 3);
         let (mut i, mut f, mut s) = (Vec::new(), Vec::new(), Vec::new());
         for v in 0..8u8 {
             d.push(0, &row(v, &mut i, &mut f, &mut s));
+            d.set_outcome(
+                0,
+                Outcome {
+                    reward: -(v as f32),
+                    terminal: v == 5,
+                    cut: false,
+                },
+            );
         }
         d.push(1, &row(100, &mut i, &mut f, &mut s));
         // Slot 0 keeps its last 5 rows (3..8); slot 1 has one row, too short for a window of 2.
@@ -320,7 +419,25 @@ mod tests {
             assert_eq!(w.actions[..2], [first, -first]);
             assert_eq!(w.act[0], (first as u8).is_multiple_of(2) as u8 as f32);
             assert_eq!(w.starts[1], (first as u8 + 1).is_multiple_of(4) as u8 as f32);
+            assert_eq!(w.executed[..2], [0.5 * first, 1.0]);
+            assert_eq!(w.critic[..3], [first + 0.5; 3]);
+            assert_eq!(w.outcomes[0].reward, -first);
+            assert_eq!(w.outcomes[0].terminal, first == 5.0);
+            assert!(!w.outcomes[0].cut);
         }
+        // The segment cut marks slot 0's last row (7, not terminal); a terminal row stays.
+        d.cut_all();
+        d.sample(&mut SeededRng::new(1), 40, 2, &mut w);
+        let cut: Vec<bool> = w.outcomes.chunks(2).map(|o| o[1].cut).collect();
+        let last: Vec<bool> = w
+            .features
+            .chunks(FEATURES)
+            .skip(1)
+            .step_by(2)
+            .map(|f| f[0] == 7.0)
+            .collect();
+        assert_eq!(cut, last, "exactly the last row is cut");
+        assert!(cut.contains(&true));
         let mut bytes = Vec::new();
         d.save(&mut bytes).unwrap();
         assert_eq!(Dataset::load(&mut bytes.as_slice()).unwrap(), d);

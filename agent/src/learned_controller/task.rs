@@ -2,7 +2,7 @@
 //! the run folder before step 0) and the whole training run: DAgger, then the model folder
 //! and the curves.
 
-use super::config::ControllerDaggerConfig;
+use super::config::{ControllerDaggerConfig, ControllerMpoConfig};
 use super::dagger::{ControllerCounters, ControllerDagger};
 use super::net::ControllerNetConfig;
 use crate::error::Result;
@@ -20,9 +20,12 @@ pub struct ControllerTask {
     /// The network.
     #[serde(default)]
     pub net: ControllerNetConfig,
-    /// The DAgger run.
+    /// The actors and the imitation learner.
     #[serde(default)]
     pub dagger: ControllerDaggerConfig,
+    /// MPO fine-tuning with the asymmetric critic in place of imitation (default: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mpo: Option<ControllerMpoConfig>,
 }
 
 /// A whole controller run configuration.
@@ -42,6 +45,9 @@ impl ControllerRunConfig {
         let c: ControllerRunConfig = parse_run_config(text, &source.into(), KIND)?;
         c.task.net.validate()?;
         c.task.dagger.validate()?;
+        if let Some(m) = &c.task.mpo {
+            m.validate()?;
+        }
         Ok(c)
     }
 
@@ -74,9 +80,9 @@ pub fn train_controller(
         run.save_config(config)?;
     }
     let mut trainer = if resume {
-        ControllerDagger::resume(t.dagger.clone(), t.net.clone(), run.clone())?
+        ControllerDagger::resume(t.dagger.clone(), t.net.clone(), t.mpo.clone(), run.clone())?
     } else {
-        ControllerDagger::new(t.dagger.clone(), t.net.clone(), Some(run.clone()))?
+        ControllerDagger::new(t.dagger.clone(), t.net.clone(), t.mpo.clone(), Some(run.clone()))?
     };
     let counters = trainer.run(u64::MAX, stop)?;
     let model = run.root().join("model");

@@ -96,15 +96,8 @@ impl ContinuousLearner {
         })
     }
 
-    /// Q of the rows of `obs` (`[B, O]`) for `N` actions each (`[N, B, D]`, clipped to the
-    /// bounds first): `[N, B]`.
     fn q_of_samples(&self, critic: &Critic, obs: Tensor<2>, actions: Tensor<3>) -> Tensor<2> {
-        let [n, b, d] = actions.dims();
-        let o = self.obs_dim;
-        let obs = obs.unsqueeze_dim::<3>(0).expand([n, b, o]).reshape([n * b, o]);
-        critic
-            .forward(obs, actions.clamp(self.low, self.high).reshape([n * b, d]))
-            .reshape([n, b])
+        critic.q_of_samples(obs, actions, (self.low, self.high))
     }
 }
 
@@ -180,21 +173,16 @@ impl Learner for ContinuousLearner {
         }
         let s = mpo.stats;
         let q_mean = values(q.mean())[0];
-        Ok(vec![
+        let mut metrics = s.metrics();
+        metrics.extend([
             (Metric::LossCritic, values(loss_critic)[0] as f64),
-            (Metric::LossPolicy, s.loss_policy as f64),
-            (Metric::LossTemperature, s.loss_temperature as f64),
-            (Metric::LossAlpha, s.loss_alpha as f64),
-            (Metric::Temperature, s.temperature as f64),
-            (Metric::AlphaMean, s.alpha_mean as f64),
             (Metric::AlphaStd, s.alpha_std as f64),
-            (Metric::KlMean, s.kl_mean as f64),
             (Metric::KlStd, s.kl_std as f64),
-            (Metric::KlQ, s.kl_q as f64),
             (Metric::QMean, q_mean as f64),
             (Metric::GradNormCritic, norm_critic as f64),
             (Metric::GradNormPolicy, norm_policy as f64),
-        ])
+        ]);
+        Ok(metrics)
     }
 
     fn snapshot(&self) -> GaussianSnapshot {

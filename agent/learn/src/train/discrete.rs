@@ -188,19 +188,14 @@ impl Learner for DiscreteLearner {
             self.target_critic = self.critic.clone().no_grad();
         }
         let s = mpo.stats;
-        Ok(vec![
+        let mut metrics = s.metrics();
+        metrics.extend([
             (Metric::LossCritic, values(loss_critic)[0] as f64),
-            (Metric::LossPolicy, s.loss_policy as f64),
-            (Metric::LossTemperature, s.loss_temperature as f64),
-            (Metric::LossAlpha, s.loss_alpha as f64),
-            (Metric::Temperature, s.temperature as f64),
-            (Metric::AlphaMean, s.alpha_mean as f64),
-            (Metric::KlMean, s.kl_mean as f64),
-            (Metric::KlQ, s.kl_q as f64),
             (Metric::QMean, values(q.mean())[0] as f64),
             (Metric::GradNormCritic, norm_critic as f64),
             (Metric::GradNormPolicy, norm_policy as f64),
-        ])
+        ]);
+        Ok(metrics)
     }
 
     fn snapshot(&self) -> CategoricalSnapshot {

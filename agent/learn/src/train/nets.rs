@@ -74,6 +74,16 @@ impl Critic {
             .forward(Tensor::cat(vec![obs, action], 1))
             .squeeze_dim::<1>(1)
     }
+
+    /// Q of the rows of `obs` (`[B, O]`) for `N` actions each (`[N, B, D]`, clipped to
+    /// `[low, high]` first, as the env clips them): `[N, B]`.
+    pub fn q_of_samples(&self, obs: Tensor<2>, actions: Tensor<3>, (low, high): (f32, f32)) -> Tensor<2> {
+        let [n, b, d] = actions.dims();
+        let [_, o] = obs.dims();
+        let obs = obs.unsqueeze_dim::<3>(0).expand([n, b, o]).reshape([n * b, o]);
+        self.forward(obs, actions.clamp(low, high).reshape([n * b, d]))
+            .reshape([n, b])
+    }
 }
 
 /// A `[B, width]` tensor from a row-major slice.
