@@ -316,7 +316,7 @@ fn the_table_puts_our_rows_beside_the_papers_and_says_why_rows_are_missing() {
 /// A tiny training run from a config file: the run folder holds the config (saved before
 /// step 0), metrics, a checkpoint and the curves; `--resume` of the finished run continues
 /// from its checkpoint with its own config (no steps left, same counters); `mujoban plot`
-/// redraws the curves.
+/// redraws the curves, and overlays runs' chosen metrics (an unknown name is refused).
 #[test]
 fn a_training_run_writes_its_folder_and_resumes() {
     let dir = temp_dir("train");
@@ -357,6 +357,27 @@ fn a_training_run_writes_its_folder_and_resumes() {
     );
     let plotted = mujoban(&["plot", "run"], &dir);
     assert!(String::from_utf8_lossy(&plotted.stdout).contains("curves.png"));
+    let overlay = [
+        "plot",
+        "run",
+        "run",
+        "--metrics",
+        "loss_critic",
+        "--labels",
+        "one,two",
+        "--smooth",
+        "4",
+        "--out",
+        "cmp.png",
+    ];
+    let plotted = mujoban(&overlay, &dir);
+    assert!(String::from_utf8_lossy(&plotted.stdout).contains("cmp.png"));
+    assert_eq!(&std::fs::read(dir.join("cmp.png")).unwrap()[1..4], b"PNG");
+    let e = mujoban_fails(
+        &["plot", "run", "run", "--metrics", "no_such", "--out", "x.png"],
+        &dir,
+    );
+    assert!(e.contains("unknown metric `no_such`"), "{e}");
     let e = mujoban_fails(&["train", "no-such-preset"], &dir);
     assert!(e.contains("point-mass, sokoban-easy"), "{e}");
 }

@@ -29,6 +29,6 @@ pub use metrics::{LineMark, Metric, MetricsLine, MetricsWriter, read_metrics};
 pub use model_folder::{
     NET_FILE, WEIGHTS_FILE, ensure_shape, has_weights, load_config, load_weights, save_model,
 };
-pub use plot::plot;
+pub use plot::{compare, plot};
 pub use progress::Progress;
 pub use schedule::{CheckpointSchedule, StopFlag, TrainingLoop, drive};

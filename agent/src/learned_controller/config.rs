@@ -197,6 +197,11 @@ pub struct ControllerMpoConfig {
     /// smaller ones (which, measured, let the first policy steps move the mean by 0.16 in
     /// 50 learner steps, a KL of 1.28 nats against a bound of 0.005).
     pub critic_warmup: u64,
+    /// Weight of the teacher-imitation loss (`dagger.imitation_loss`) added to the MPO
+    /// policy loss once the network learns (default 0: pure MPO, the teacher's distance only
+    /// logged). Above 0 the policy is anchored to the scripted teacher's labels, as in
+    /// demonstration-augmented policy gradients, and the recipe is teacher-guided.
+    pub imitation_weight: f32,
 }
 
 impl Default for ControllerMpoConfig {
@@ -211,6 +216,7 @@ impl Default for ControllerMpoConfig {
             grad_clip: 40.0,
             target_update_period: 100,
             critic_warmup: 500,
+            imitation_weight: 0.0,
         }
     }
 }
@@ -235,6 +241,9 @@ impl ControllerMpoConfig {
         }
         if self.grad_clip.is_nan() || self.grad_clip <= 0.0 {
             return bad("grad_clip", "must be positive");
+        }
+        if !(self.imitation_weight.is_finite() && self.imitation_weight >= 0.0) {
+            return bad("imitation_weight", "must be finite and not negative");
         }
         Ok(())
     }
@@ -292,6 +301,10 @@ mod tests {
             },
             ControllerMpoConfig {
                 grad_clip: f32::NAN,
+                ..ControllerMpoConfig::default()
+            },
+            ControllerMpoConfig {
+                imitation_weight: -1.0,
                 ..ControllerMpoConfig::default()
             },
         ] {

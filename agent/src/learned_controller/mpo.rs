@@ -150,6 +150,11 @@ impl ControllerMpo {
         })
     }
 
+    /// The settings this learner was built with.
+    pub fn config(&self) -> &ControllerMpoConfig {
+        &self.config
+    }
+
     /// Whether the policy learns on this step (the critic's warm-up is over).
     pub fn policy_learns(&self) -> bool {
         self.steps >= self.config.critic_warmup

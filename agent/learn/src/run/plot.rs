@@ -1,18 +1,31 @@
-//! Learning curves of a run as one PNG: a panel per logged metric, against env steps. Text is
-//! drawn with DejaVu Sans Mono (Bitstream Vera licence, `assets/`) through plotters' `ab_glyph`
-//! backend, so no system fonts are needed.
+//! Learning curves as one PNG, a panel per metric against env steps: every logged metric of a
+//! run ([`plot`]), or chosen metrics of several runs overlaid, one colour per run, optionally
+//! smoothed ([`compare`]). Text is drawn with DejaVu Sans Mono (Bitstream Vera licence,
+//! `assets/`) through plotters' `ab_glyph` backend, so no system fonts are needed.
 
 use super::folder::RunDir;
 use super::metrics::{Metric, MetricsLine, read_metrics};
 use crate::error::{Error, Result};
 use plotters::prelude::*;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 const FONT: &[u8] = include_bytes!("../../assets/DejaVuSansMono.ttf");
 const FAMILY: &str = "sans-serif";
 const PANEL: (u32, u32) = (420, 300);
 const COLUMNS: usize = 4;
+/// Colours of the overlaid runs, in order (then repeated).
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(23, 190, 207),
+];
+
+/// One curve of a panel: its legend label (empty: no legend) and its points.
+type Curve = (String, Vec<(f64, f64)>);
 
 fn register_font() {
     static ONCE: Once = Once::new();
@@ -31,13 +44,73 @@ pub fn plot(run: &RunDir) -> Result<PathBuf> {
         path: dir.clone(),
         source,
     })?;
+    let panels = Metric::ALL
+        .into_iter()
+        .map(|m| (m, vec![(String::new(), points(&lines, m, 1))]))
+        .filter(|(_, curves)| !curves[0].1.is_empty())
+        .collect::<Vec<_>>();
     let path = dir.join("curves.png");
+    write_png(&path, &panels)?;
+    Ok(path)
+}
+
+/// Draws `metrics` of several runs into `out`, one panel per metric and one coloured curve per
+/// run, labelled in a legend; each curve is the trailing mean of `smooth` logged points (1:
+/// as logged). `runs` pairs each run's label with its metrics lines. A metric no run logged
+/// is an error (a misspelt or unlogged name should not give an empty panel).
+pub fn compare(
+    runs: &[(String, Vec<MetricsLine>)],
+    metrics: &[Metric],
+    smooth: usize,
+    out: &Path,
+) -> Result<()> {
+    let mut panels = Vec::with_capacity(metrics.len());
+    for &m in metrics {
+        let curves: Vec<Curve> = runs
+            .iter()
+            .map(|(label, lines)| (label.clone(), points(lines, m, smooth)))
+            .collect();
+        if curves.iter().all(|(_, pts)| pts.is_empty()) {
+            return Err(Error::Config {
+                field: "metrics",
+                value: m.name().to_string(),
+                reason: "no run logged this metric",
+            });
+        }
+        panels.push((m, curves));
+    }
+    write_png(out, &panels)
+}
+
+/// The finite values of `metric` against env steps, each the mean of itself and the up to
+/// `smooth - 1` values before it.
+fn points(lines: &[MetricsLine], metric: Metric, smooth: usize) -> Vec<(f64, f64)> {
+    let raw: Vec<(f64, f64)> = lines
+        .iter()
+        .filter_map(|l| {
+            l.values
+                .get(&metric)
+                .filter(|v| v.is_finite())
+                .map(|v| (l.env_steps as f64, *v))
+        })
+        .collect();
+    let k = smooth.max(1);
+    (0..raw.len())
+        .map(|i| {
+            let from = (i + 1).saturating_sub(k);
+            let mean = raw[from..=i].iter().map(|p| p.1).sum::<f64>() / (i + 1 - from) as f64;
+            (raw[i].0, mean)
+        })
+        .collect()
+}
+
+fn write_png(path: &Path, panels: &[(Metric, Vec<Curve>)]) -> Result<()> {
     let io = |source| Error::Io {
-        path: path.clone(),
+        path: path.to_path_buf(),
         source,
     };
-    let (width, height, rgb) = render(&lines).map_err(|e| io(std::io::Error::other(e)))?;
-    let file = std::fs::File::create(&path).map_err(io)?;
+    let (width, height, rgb) = render(panels).map_err(|e| io(std::io::Error::other(e)))?;
+    let file = std::fs::File::create(path).map_err(io)?;
     let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), width, height);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
@@ -46,31 +119,15 @@ pub fn plot(run: &RunDir) -> Result<PathBuf> {
         .write_image_data(&rgb)
         .map_err(|e| io(std::io::Error::other(e)))?;
     writer.finish().map_err(|e| io(std::io::Error::other(e)))?;
-    Ok(path)
+    Ok(())
 }
 
 /// Renders the panels into an RGB buffer: `(width, height, pixels)`.
-fn render(lines: &[MetricsLine]) -> std::result::Result<(u32, u32, Vec<u8>), String> {
+fn render(panels: &[(Metric, Vec<Curve>)]) -> std::result::Result<(u32, u32, Vec<u8>), String> {
     register_font();
-    let series: Vec<(Metric, Vec<(f64, f64)>)> = Metric::ALL
-        .into_iter()
-        .map(|m| {
-            let pts = lines
-                .iter()
-                .filter_map(|l| {
-                    l.values
-                        .get(&m)
-                        .filter(|v| v.is_finite())
-                        .map(|v| (l.env_steps as f64, *v))
-                })
-                .collect::<Vec<_>>();
-            (m, pts)
-        })
-        .filter(|(_, pts)| !pts.is_empty())
-        .collect();
-    let panels = series.len().max(1);
-    let rows = panels.div_ceil(COLUMNS);
-    let cols = panels.min(COLUMNS);
+    let count = panels.len().max(1);
+    let rows = count.div_ceil(COLUMNS);
+    let cols = count.min(COLUMNS);
     let (width, height) = (PANEL.0 * cols as u32, PANEL.1 * rows as u32);
     let mut rgb = vec![255u8; (width * height * 3) as usize];
     {
@@ -78,9 +135,10 @@ fn render(lines: &[MetricsLine]) -> std::result::Result<(u32, u32, Vec<u8>), Str
         let e = |e: &dyn std::fmt::Display| e.to_string();
         root.fill(&WHITE).map_err(|x| e(&x))?;
         let areas = root.split_evenly((rows, cols));
-        for ((metric, pts), area) in series.iter().zip(areas) {
-            let (x0, x1) = bounds(pts.iter().map(|p| p.0));
-            let (y0, y1) = bounds(pts.iter().map(|p| p.1));
+        for ((metric, curves), area) in panels.iter().zip(areas) {
+            let all = || curves.iter().flat_map(|(_, pts)| pts.iter());
+            let (x0, x1) = bounds(all().map(|p| p.0));
+            let (y0, y1) = bounds(all().map(|p| p.1));
             let mut chart = ChartBuilder::on(&area)
                 .caption(metric.name(), (FAMILY, 18))
                 .margin(8)
@@ -96,9 +154,27 @@ fn render(lines: &[MetricsLine]) -> std::result::Result<(u32, u32, Vec<u8>), Str
                 .x_label_formatter(&|x| format_count(*x))
                 .draw()
                 .map_err(|x| e(&x))?;
-            chart
-                .draw_series(LineSeries::new(pts.iter().copied(), BLUE.stroke_width(2)))
-                .map_err(|x| e(&x))?;
+            let legend = curves.iter().any(|(label, _)| !label.is_empty());
+            for (i, (label, pts)) in curves.iter().enumerate() {
+                let colour = PALETTE[i % PALETTE.len()];
+                let series = chart
+                    .draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))
+                    .map_err(|x| e(&x))?;
+                if legend {
+                    series.label(label.as_str()).legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 16, y)], colour.stroke_width(2))
+                    });
+                }
+            }
+            if legend {
+                chart
+                    .configure_series_labels()
+                    .label_font((FAMILY, 11))
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK.mix(0.3))
+                    .draw()
+                    .map_err(|x| e(&x))?;
+            }
         }
         root.present().map_err(|x| e(&x))?;
     }
@@ -153,7 +229,11 @@ mod tests {
             w.write(&l).unwrap();
         }
         let lines = read_metrics(&run.metrics()).unwrap();
-        let (width, height, rgb) = render(&lines).unwrap();
+        let panels: Vec<(Metric, Vec<Curve>)> = [Metric::EpisodeReturn, Metric::LossCritic]
+            .into_iter()
+            .map(|m| (m, vec![(String::new(), points(&lines, m, 1))]))
+            .collect();
+        let (width, height, rgb) = render(&panels).unwrap();
         assert_eq!((width, height), (2 * PANEL.0, PANEL.1));
         let px = |x: u32, y: u32| {
             let i = ((y * width + x) * 3) as usize;
@@ -179,5 +259,73 @@ mod tests {
         }
         let path = plot(&run).unwrap();
         assert_eq!(&std::fs::read(path).unwrap()[1..4], b"PNG");
+    }
+
+    /// The trailing mean covers the point and the ones before it, fewer at the start; values
+    /// that are not finite are left out.
+    #[test]
+    fn smoothing_is_a_trailing_mean() {
+        let lines: Vec<MetricsLine> = [1.0, 3.0, f64::NAN, 5.0, 7.0]
+            .into_iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let mut l = MetricsLine {
+                    env_steps: 10 * i as u64,
+                    ..Default::default()
+                };
+                l.values.insert(Metric::QMean, v);
+                l
+            })
+            .collect();
+        let pts = points(&lines, Metric::QMean, 2);
+        assert_eq!(pts, vec![(0.0, 1.0), (10.0, 2.0), (30.0, 4.0), (40.0, 6.0)]);
+        assert_eq!(points(&lines, Metric::QMean, 1)[2], (30.0, 5.0));
+    }
+
+    /// Two runs overlaid: the PNG is written with one panel per asked metric and both runs'
+    /// colours in it; a metric neither run logged is an error.
+    #[test]
+    fn compare_overlays_runs_and_rejects_unlogged_metrics() {
+        let run = |slope: f64| -> Vec<MetricsLine> {
+            (0..30u64)
+                .map(|i| {
+                    let mut l = MetricsLine {
+                        env_steps: i * 100,
+                        ..Default::default()
+                    };
+                    l.values.insert(Metric::QMean, slope * i as f64);
+                    l.values
+                        .insert(Metric::LossCritic, 1.0 / (1.0 + slope * i as f64));
+                    l
+                })
+                .collect()
+        };
+        let runs = vec![("a".to_string(), run(1.0)), ("b".to_string(), run(2.0))];
+        let dir = crate::run::folder::tests::scratch("compare");
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = dir.join("cmp.png");
+        compare(&runs, &[Metric::QMean, Metric::LossCritic], 4, &out).unwrap();
+        let bytes = std::fs::read(&out).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+        let panels: Vec<(Metric, Vec<Curve>)> = [Metric::QMean, Metric::LossCritic]
+            .into_iter()
+            .map(|m| {
+                let curves = runs
+                    .iter()
+                    .map(|(label, l)| (label.clone(), points(l, m, 4)))
+                    .collect();
+                (m, curves)
+            })
+            .collect();
+        let (width, height, rgb) = render(&panels).unwrap();
+        assert_eq!((width, height), (2 * PANEL.0, PANEL.1));
+        for colour in &PALETTE[..2] {
+            let hits = rgb
+                .chunks(3)
+                .filter(|p| p[0] == colour.0 && p[1] == colour.1 && p[2] == colour.2)
+                .count();
+            assert!(hits > 200, "{colour:?}: {hits} pixels");
+        }
+        assert!(compare(&runs, &[Metric::KlMean], 1, &out).is_err());
     }
 }

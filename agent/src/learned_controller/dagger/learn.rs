@@ -76,7 +76,8 @@ impl ControllerDagger {
         let completion = loss_completion.clone().mul_scalar(self.config.completion_weight);
         match (&mut self.mpo, mpo_inputs) {
             (Some(mpo), Some((images, features, state, starts))) => {
-                // MPO replaces imitation: the teacher's distance is only measured.
+                // MPO replaces imitation: the teacher's distance is measured, and weighed in
+                // only with a positive `imitation_weight`.
                 let step = mpo.loss(
                     MpoBatch {
                         windows: &w,
@@ -90,7 +91,15 @@ impl ControllerDagger {
                     },
                     &mut self.rng,
                 )?;
-                let mut grads = (step.total + completion).backward();
+                // The optional teacher anchor (`mpo.imitation_weight`), only once the
+                // network learns: in the critic's warm-up it is not stepped at all.
+                let anchor = mpo.config().imitation_weight;
+                let total = if anchor > 0.0 && mpo.policy_learns() {
+                    step.total + loss_action.clone().mul_scalar(anchor)
+                } else {
+                    step.total
+                };
+                let mut grads = (total + completion).backward();
                 let mut g_model = GradientsParams::from_module(&mut grads, &self.model);
                 let norm = mpo.clip_network(&mut g_model, &self.model);
                 let norm_critic = mpo.apply(&mut grads);
