@@ -46,8 +46,8 @@ pub const PRESETS: [(&str, &str); 15] = [
         include_str!("../../presets/controller-cpu-stage3.toml"),
     ),
     (
-        "controller-cpu-l1",
-        include_str!("../../presets/controller-cpu-l1.toml"),
+        "controller-cpu-stage4",
+        include_str!("../../presets/controller-cpu-stage4.toml"),
     ),
     (
         "controller-cpu-mpo",
@@ -72,7 +72,7 @@ pub struct Args {
     /// A learned module (`planner`, `controller`, `perception`) with `--preset`, or a task
     /// preset by its full name (`point-mass`, `sokoban-easy`, `planner-cpu`, `planner-cpu-dead`,
     /// `planner-cpu-dead-2`, `planner-cpu-mpo`, `planner-cpu-stage2`, `planner-paper`,
-    /// `controller-cpu`, `controller-cpu-stage2`, `controller-cpu-stage3`, `controller-cpu-l1`,
+    /// `controller-cpu`, `controller-cpu-stage2`, `controller-cpu-stage3`, `controller-cpu-stage4`,
     /// `controller-cpu-mpo`, `controller-paper`, `perception-cpu`).
     #[arg(required_unless_present_any = ["config", "resume"])]
     target: Option<String>,
@@ -387,7 +387,7 @@ mod tests {
         for (name, init) in [
             ("cpu-stage2", "../runs/controller/model"),
             ("cpu-stage3", "../runs/controller-2/model"),
-            ("cpu-l1", "../runs/controller-3/model"),
+            ("cpu-stage4", "../runs/controller-3/model"),
             ("cpu-mpo", "../runs/controller-3/model"),
         ] {
             let c = stage(name);
@@ -413,7 +413,7 @@ mod tests {
         let mpo = stage("cpu-mpo");
         assert!(mpo.task.mpo.is_some(), "cpu-mpo fine-tunes with MPO");
         assert_eq!(
-            stage("cpu-l1").task.dagger.imitation_loss,
+            stage("cpu-stage4").task.dagger.imitation_loss,
             mujoban_agent::learned_controller::config::ImitationLoss::L1
         );
         assert_eq!(

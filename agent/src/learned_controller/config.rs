@@ -202,6 +202,10 @@ pub struct ControllerMpoConfig {
     /// logged). Above 0 the policy is anchored to the scripted teacher's labels, as in
     /// demonstration-augmented policy gradients, and the recipe is teacher-guided.
     pub imitation_weight: f32,
+    /// Whether the policy losses (MPO's, and the anchor's) reach the policy head only, not the
+    /// shared ResNet-LSTM torso (default false). The torso then learns from the completion
+    /// loss alone, so fine-tuning the policy cannot move the completion predictor's inputs.
+    pub policy_head_only: bool,
 }
 
 impl Default for ControllerMpoConfig {
@@ -217,6 +221,7 @@ impl Default for ControllerMpoConfig {
             target_update_period: 100,
             critic_warmup: 500,
             imitation_weight: 0.0,
+            policy_head_only: false,
         }
     }
 }

@@ -111,6 +111,27 @@ impl ControllerModel {
         }
     }
 
+    /// [`ControllerModel::forward`] with the policy head reading a detached copy of the torso's
+    /// output: a loss on the mean then trains the policy head only, while the completion
+    /// logit still trains the torso (MPO's `policy_head_only`).
+    pub fn forward_policy_head_only(
+        &self,
+        images: Tensor<5>,
+        features: Tensor<3>,
+        state: Option<CoreState>,
+        starts: Tensor<2>,
+    ) -> ControllerOutput<3> {
+        let (core, _) = self
+            .torso
+            .forward(images, Some(features.clone()), state, Some(starts));
+        let x = Tensor::cat(vec![core.clone(), features.clone()], 2);
+        let detached = Tensor::cat(vec![core.detach(), features], 2);
+        ControllerOutput {
+            mean: tanh(self.policy.forward(detached)),
+            completion: self.completion.forward(x),
+        }
+    }
+
     /// Unrolls over sequences (learning); the state is zeroed before steps where `starts` is
     /// 1 (an instruction starts there).
     ///
@@ -306,5 +327,53 @@ impl ControllerNet {
     /// Writes `net.toml` and `weights.bpk` into `dir` (created if missing), each atomically.
     pub fn save(&self, dir: &Path) -> Result<()> {
         Ok(mujoban_learn::run::save_model(dir, &self.config, &self.model)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use burn::optim::GradientsParams;
+
+    /// The head-only forward gives the plain forward's outputs; a loss on its mean reaches
+    /// the policy head but not the torso, while a loss on its completion logit still reaches
+    /// the torso (and the plain forward's mean does too).
+    #[test]
+    fn policy_head_only_keeps_policy_gradients_out_of_the_torso() {
+        let device = Device::flex().autodiff();
+        let model = init_model(&ControllerNetConfig::default(), &device, 3).unwrap();
+        let (b, t) = (2, 3);
+        let images = Tensor::<5>::ones([b, t, 3, IMAGE_SIZE, IMAGE_SIZE], &device).mul_scalar(0.3);
+        let features = Tensor::<3>::ones([b, t, FEATURES], &device).mul_scalar(0.1);
+        let starts = Tensor::<2>::zeros([b, t], &device);
+        let run = |head_only: bool| {
+            let (i, f, s) = (images.clone(), features.clone(), starts.clone());
+            if head_only {
+                model.forward_policy_head_only(i, f, None, s)
+            } else {
+                model.forward(i, f, None, s)
+            }
+        };
+        let values = |x: Tensor<3>| x.into_data().try_to_vec::<f32>().unwrap();
+        let (plain, split) = (run(false), run(true));
+        assert_eq!(values(plain.mean), values(split.mean));
+        assert_eq!(values(plain.completion), values(split.completion));
+        // A fresh forward per backward: burn's tape is consumed by each.
+        let torso = |loss: Tensor<1>| GradientsParams::from_grads(loss.backward(), &model.torso).len();
+        let head = |loss: Tensor<1>| GradientsParams::from_grads(loss.backward(), &model.policy).len();
+        assert_eq!(
+            torso(run(true).mean.sum()),
+            0,
+            "the mean's loss stays in the head"
+        );
+        assert!(head(run(true).mean.sum()) > 0, "the policy head learns");
+        assert!(
+            torso(run(true).completion.sum()) > 0,
+            "the completion loss trains the torso"
+        );
+        assert!(
+            torso(run(false).mean.sum()) > 0,
+            "the plain forward trains the torso"
+        );
     }
 }
