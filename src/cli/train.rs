@@ -388,7 +388,7 @@ mod tests {
             ("cpu-stage2", "../runs/controller/model"),
             ("cpu-stage3", "../runs/controller-2/model"),
             ("cpu-stage4", "../runs/controller-3/model"),
-            ("cpu-mpo", "../runs/controller-3/model"),
+            ("cpu-mpo", "../runs/controller-4/model"),
         ] {
             let c = stage(name);
             assert_eq!(

@@ -103,32 +103,18 @@ pub struct ControllerModel {
 }
 
 impl ControllerModel {
-    fn heads<const D: usize>(&self, core: Tensor<D>, features: Tensor<D>) -> ControllerOutput<D> {
-        let x = Tensor::cat(vec![core, features], D - 1);
-        ControllerOutput {
-            mean: tanh(self.policy.forward(x.clone())),
-            completion: self.completion.forward(x),
-        }
-    }
-
-    /// [`ControllerModel::forward`] with the policy head reading a detached copy of the torso's
-    /// output: a loss on the mean then trains the policy head only, while the completion
-    /// logit still trains the torso (MPO's `policy_head_only`).
-    pub fn forward_policy_head_only(
+    /// The two heads on the torso's output `core` and the vector inputs; the policy head
+    /// reads `policy_core`, which is `core` itself or a detached copy of it.
+    fn heads<const D: usize>(
         &self,
-        images: Tensor<5>,
-        features: Tensor<3>,
-        state: Option<CoreState>,
-        starts: Tensor<2>,
-    ) -> ControllerOutput<3> {
-        let (core, _) = self
-            .torso
-            .forward(images, Some(features.clone()), state, Some(starts));
-        let x = Tensor::cat(vec![core.clone(), features.clone()], 2);
-        let detached = Tensor::cat(vec![core.detach(), features], 2);
+        policy_core: Tensor<D>,
+        core: Tensor<D>,
+        features: Tensor<D>,
+    ) -> ControllerOutput<D> {
+        let policy_in = Tensor::cat(vec![policy_core, features.clone()], D - 1);
         ControllerOutput {
-            mean: tanh(self.policy.forward(detached)),
-            completion: self.completion.forward(x),
+            mean: tanh(self.policy.forward(policy_in)),
+            completion: self.completion.forward(Tensor::cat(vec![core, features], D - 1)),
         }
     }
 
@@ -145,10 +131,30 @@ impl ControllerModel {
         state: Option<CoreState>,
         starts: Tensor<2>,
     ) -> ControllerOutput<3> {
+        self.forward_with(false, images, features, state, starts)
+    }
+
+    /// [`ControllerModel::forward`], or with `policy_head_only` the policy head reading a
+    /// detached copy of the torso's output: a loss on the mean then trains the policy head
+    /// only, while the completion logit still trains the torso (MPO's `policy_head_only`).
+    /// Same shapes.
+    pub fn forward_with(
+        &self,
+        policy_head_only: bool,
+        images: Tensor<5>,
+        features: Tensor<3>,
+        state: Option<CoreState>,
+        starts: Tensor<2>,
+    ) -> ControllerOutput<3> {
         let (core, _) = self
             .torso
             .forward(images, Some(features.clone()), state, Some(starts));
-        self.heads(core, features)
+        let policy_core = if policy_head_only {
+            core.clone().detach()
+        } else {
+            core.clone()
+        };
+        self.heads(policy_core, core, features)
     }
 
     /// One step for a batch of slots (acting).
@@ -163,7 +169,7 @@ impl ControllerModel {
         state: CoreState,
     ) -> (ControllerOutput<2>, CoreState) {
         let (core, next) = self.torso.step(images, Some(features.clone()), Some(state));
-        (self.heads(core, features), next)
+        (self.heads(core.clone(), core, features), next)
     }
 }
 
@@ -348,11 +354,7 @@ mod tests {
         let starts = Tensor::<2>::zeros([b, t], &device);
         let run = |head_only: bool| {
             let (i, f, s) = (images.clone(), features.clone(), starts.clone());
-            if head_only {
-                model.forward_policy_head_only(i, f, None, s)
-            } else {
-                model.forward(i, f, None, s)
-            }
+            model.forward_with(head_only, i, f, None, s)
         };
         let values = |x: Tensor<3>| x.into_data().try_to_vec::<f32>().unwrap();
         let (plain, split) = (run(false), run(true));

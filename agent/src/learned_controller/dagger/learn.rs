@@ -56,11 +56,7 @@ impl ControllerDagger {
             .as_ref()
             .map(|_| (x.clone(), f.clone(), state.clone(), starts.clone()));
         let head_only = self.mpo.as_ref().is_some_and(|m| m.config().policy_head_only);
-        let out = if head_only {
-            self.model.forward_policy_head_only(x, f, Some(state), starts)
-        } else {
-            self.model.forward(x, f, Some(state), starts)
-        };
+        let out = self.model.forward_with(head_only, x, f, Some(state), starts);
         let target = matrix(&w.actions, n * t, ACTIONS, d)?.reshape([n, t, ACTIONS]);
         let act_mask_t = matrix(&act_mask, n, t, d)?;
         let mean = out.mean.clone();
