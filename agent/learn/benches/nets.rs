@@ -1,8 +1,10 @@
 //! Learner steps (forward + backward + Adam) and acting calls of the networks on burn `flex`:
-//! the ResNet-LSTM controller torso with a Gaussian head at the paper's size and the CPU
-//! preset's, and DRC(3, 3) / DRC(1, 1) planners; and one discrete MPO learner step (policy and
-//! critic both DRCs, targets included) at the planner's MPO presets' shapes and batches.
-//! Throughput is in samples (frames or states).
+//! the ResNet-LSTM controller torso with a Gaussian head at the paper's size, the old CPU
+//! size and the shipped controller's preset shape and batch; DRC(3, 3) / DRC(1, 1) planners
+//! and the planner preset's; one discrete MPO learner step (policy and critic both DRCs,
+//! targets included) at the planner's MPO presets' shapes and batches; and perception's frame
+//! processor (ResNet feature map + geometry-aware cell attention) at its preset's shape and
+//! batch. Throughput is in samples (frames or states).
 //!
 //! `cargo bench -p mujoban-learn --bench nets`; `RAYON_NUM_THREADS` sets flex's threads.
 
@@ -14,8 +16,8 @@ use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::{Device, Distribution, Tensor};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use mujoban_learn::nn::{
-    DiagGaussian, Drc, DrcConfig, GaussianHead, GaussianHeadConfig, ResNetConfig, ResNetLstm,
-    ResNetLstmConfig,
+    CellAttention, CellAttentionConfig, DiagGaussian, Drc, DrcConfig, GaussianHead, GaussianHeadConfig,
+    ResNet, ResNetConfig, ResNetLstm, ResNetLstmConfig,
 };
 use mujoban_learn::replay::TransitionBatch;
 use mujoban_learn::task::{Task, TaskConfig};
@@ -35,17 +37,47 @@ struct Controller {
     head: GaussianHead,
 }
 
+/// One controller-shaped network of the bench: its encoder, vector inputs, LSTM width and
+/// learner batch (sequences x steps).
+struct ControllerShape {
+    name: &'static str,
+    encoder: ResNetConfig,
+    extra: usize,
+    lstm: usize,
+    batch: [usize; 2],
+}
+
+/// The shipped controller's shape and learner batch, read from its last DAgger stage's preset
+/// (`[task.net]`, `[task.net.encoder]`, `[task.dagger]`), so the bench follows the preset.
+fn controller_preset() -> ControllerShape {
+    let preset: toml::Table = include_str!("../../../presets/controller-cpu-stage4.toml")
+        .parse()
+        .expect("the shipped preset parses");
+    let task = &preset["task"];
+    let net = &task["net"];
+    let dagger = &task["dagger"];
+    let int = |v: &toml::Value| v.as_integer().expect("an integer field") as usize;
+    ControllerShape {
+        name: "controller_cpu_preset",
+        encoder: net["encoder"].clone().try_into().expect("a ResNet config"),
+        // The controller's vector inputs (`mujoban_agent::learned_controller` FEATURES).
+        extra: 24,
+        lstm: int(&net["lstm_hidden"]),
+        batch: [int(&dagger["batch_windows"]), int(&dagger["window"])],
+    }
+}
+
 impl Controller {
-    fn new(encoder: ResNetConfig, device: &Device) -> Self {
+    fn new(shape: &ControllerShape, device: &Device) -> Self {
         let torso = ResNetLstmConfig {
-            encoder,
-            extra_inputs: EXTRA,
-            lstm_hidden: 256,
+            encoder: shape.encoder.clone(),
+            extra_inputs: shape.extra,
+            lstm_hidden: shape.lstm,
         }
         .init(device)
         .unwrap();
         let head = GaussianHeadConfig {
-            input: 256,
+            input: shape.lstm,
             ..Default::default()
         }
         .init(device)
@@ -65,14 +97,32 @@ fn controllers(c: &mut Criterion) {
         .sample_size(10)
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(8));
-    for (name, encoder) in [("paper", ResNetConfig::default()), ("cpu", ResNetConfig::cpu())] {
-        let [h, w] = encoder.image_size;
+    let shapes = [
+        ControllerShape {
+            name: "paper",
+            encoder: ResNetConfig::default(),
+            extra: EXTRA,
+            lstm: 256,
+            batch: SEQ_BATCH,
+        },
+        ControllerShape {
+            name: "cpu",
+            encoder: ResNetConfig::cpu(),
+            extra: EXTRA,
+            lstm: 256,
+            batch: SEQ_BATCH,
+        },
+        controller_preset(),
+    ];
+    for shape in &shapes {
+        let name = shape.name;
+        let [h, w] = shape.encoder.image_size;
         let train = Device::flex().autodiff();
-        let [b, t] = SEQ_BATCH;
+        let [b, t] = shape.batch;
         let images = Tensor::<5>::random([b, t, 3, h, w], Distribution::Uniform(0.0, 1.0), &train);
-        let extra = Tensor::<3>::random([b, t, EXTRA], Distribution::Normal(0.0, 1.0), &train);
+        let extra = Tensor::<3>::random([b, t, shape.extra], Distribution::Normal(0.0, 1.0), &train);
         let actions = Tensor::<2>::random([b * t, 2], Distribution::Uniform(-1.0, 1.0), &train);
-        let mut net = Some(Controller::new(encoder.clone(), &train));
+        let mut net = Some(Controller::new(shape, &train));
         let mut opt = AdamConfig::new().init();
         group.throughput(Throughput::Elements((b * t) as u64));
         group.bench_function(
@@ -91,10 +141,10 @@ fn controllers(c: &mut Criterion) {
             },
         );
         let act_device = Device::flex();
-        let model = Controller::new(encoder, &act_device);
+        let model = Controller::new(shape, &act_device);
         for batch in [1, 16] {
             let images = Tensor::<4>::random([batch, 3, h, w], Distribution::Uniform(0.0, 1.0), &act_device);
-            let extra = Tensor::<2>::zeros([batch, EXTRA], &act_device);
+            let extra = Tensor::<2>::zeros([batch, shape.extra], &act_device);
             group.throughput(Throughput::Elements(batch as u64));
             group.bench_function(BenchmarkId::new(format!("{name}/act"), batch), |bench| {
                 bench.iter(|| {
@@ -222,5 +272,94 @@ fn planner_mpo(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, controllers, planners, planner_mpo);
+/// Perception's frame processor at its preset's shape (`presets/perception-cpu.toml`: the
+/// ResNet's channels, blocks and first stride on 64x64 frames, the attention CNN's hidden
+/// widths and kernel, over the 10x10 grid) and learner batch (`envs` x `chunk` frames): the
+/// ResNet feature map, attended per cell, with a stand-in loss. The belief ConvLSTM, the
+/// evidence map and the classifier that follow it in `mujoban_agent::perception` are not in
+/// this step.
+fn perception(c: &mut Criterion) {
+    let mut group = c.benchmark_group("perception_frame");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(8));
+    let preset: toml::Table = include_str!("../../../presets/perception-cpu.toml")
+        .parse()
+        .expect("the shipped preset parses");
+    let task = &preset["task"];
+    let (net, train) = (&task["net"], &task["train"]);
+    let int = |v: &toml::Value| v.as_integer().expect("an integer field") as usize;
+    let ints = |v: &toml::Value| -> Vec<usize> { v.as_array().expect("an array").iter().map(int).collect() };
+    let encoder = ResNetConfig {
+        channels: ints(&net["channels"]),
+        blocks: int(&net["blocks"]),
+        first_stride: int(&net["first_stride"]),
+        fc: None,
+        ..ResNetConfig::default()
+    };
+    let attention = CellAttentionConfig {
+        hidden: ints(&net["attention_hidden"]),
+        kernel: int(&net["attention_kernel"]),
+        ..CellAttentionConfig::default()
+    };
+    let frames = int(&train["envs"]) * int(&train["chunk"]);
+    let [h, w] = encoder.image_size;
+    let cells = attention.cells();
+
+    #[derive(Module, Debug)]
+    struct Frame {
+        encoder: ResNet,
+        attention: CellAttention,
+    }
+    impl Frame {
+        fn forward(&self, images: Tensor<4>, relative: Tensor<3>) -> Tensor<4> {
+            self.attention.forward(self.encoder.features(images), relative)
+        }
+    }
+    let build = |device: &Device| Frame {
+        encoder: encoder.init(device).unwrap(),
+        attention: attention.init(device).unwrap(),
+    };
+
+    let train = Device::flex().autodiff();
+    let images = Tensor::<4>::random([frames, 3, h, w], Distribution::Uniform(0.0, 1.0), &train);
+    let relative = Tensor::<3>::random([frames, cells, 2], Distribution::Uniform(-1.0, 1.0), &train);
+    let mut model = Some(build(&train));
+    let mut opt = AdamConfig::new().init();
+    group.throughput(Throughput::Elements(frames as u64));
+    group.bench_function(
+        BenchmarkId::new("perception_cpu_preset/learner_step", frames),
+        |bench| {
+            bench.iter(|| {
+                let m = model.take().unwrap();
+                let loss = m
+                    .forward(images.clone(), relative.clone())
+                    .powf_scalar(2.0)
+                    .mean();
+                let grads = GradientsParams::from_grads(loss.backward(), &m);
+                model = Some(opt.step(1e-4, m, grads));
+            })
+        },
+    );
+    let act_device = Device::flex();
+    let m = build(&act_device);
+    let batch = int(&task["train"]["envs"]);
+    let images = Tensor::<4>::random([batch, 3, h, w], Distribution::Uniform(0.0, 1.0), &act_device);
+    let relative = Tensor::<3>::random([batch, cells, 2], Distribution::Uniform(-1.0, 1.0), &act_device);
+    group.throughput(Throughput::Elements(batch as u64));
+    group.bench_function(BenchmarkId::new("perception_cpu_preset/act", batch), |bench| {
+        bench.iter(|| {
+            let map: Vec<f32> = m
+                .forward(images.clone(), relative.clone())
+                .into_data()
+                .try_into_vec_as::<f32>()
+                .unwrap();
+            black_box(map)
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, controllers, planners, planner_mpo, perception);
 criterion_main!(benches);
