@@ -27,6 +27,31 @@ const PALETTE: [RGBColor; 6] = [
 /// One curve of a panel: its legend label (empty: no legend) and its points.
 type Curve = (String, Vec<(f64, f64)>);
 
+/// Height of one line of the legend strip above overlaid panels, pixels.
+const LEGEND_LINE: u32 = 18;
+/// Font size of the legend, and the advance of one of its (monospace) characters, pixels.
+const LEGEND_FONT: u32 = 12;
+const LEGEND_CHAR: f64 = 7.3;
+/// Width of a legend entry's line sample and the gaps after it and after its label.
+const LEGEND_SAMPLE: i32 = 16;
+const LEGEND_GAP: (i32, i32) = (6, 18);
+
+/// Where each legend entry starts in the strip, `(x, line)`, wrapping to a new line when the
+/// next entry would pass `width`.
+fn legend_layout(labels: &[&str], width: u32) -> Vec<(i32, u32)> {
+    let mut at = Vec::with_capacity(labels.len());
+    let (mut x, mut line) = (LEGEND_GAP.1 / 2, 0);
+    for label in labels {
+        let w = LEGEND_SAMPLE + LEGEND_GAP.0 + (LEGEND_CHAR * label.chars().count() as f64).ceil() as i32;
+        if x > LEGEND_GAP.1 / 2 && x + w > width as i32 {
+            (x, line) = (LEGEND_GAP.1 / 2, line + 1);
+        }
+        at.push((x, line));
+        x += w + LEGEND_GAP.1;
+    }
+    at
+}
+
 fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
@@ -55,8 +80,9 @@ pub fn plot(run: &RunDir) -> Result<PathBuf> {
 }
 
 /// Draws `metrics` of several runs into `out`, one panel per metric and one coloured curve per
-/// run, labelled in a legend; each curve is the trailing mean of `smooth` logged points (1:
-/// as logged). `runs` pairs each run's label with its metrics lines. A metric no run logged
+/// run, labelled in one legend strip above the panels (on more lines when the labels do not
+/// fit on one), so that no legend hides a curve; each curve is the trailing mean of `smooth`
+/// logged points (1: as logged). `runs` pairs each run's label with its metrics lines. A metric no run logged
 /// is an error (a misspelt or unlogged name should not give an empty panel).
 pub fn compare(
     runs: &[(String, Vec<MetricsLine>)],
@@ -128,13 +154,41 @@ fn render(panels: &[(Metric, Vec<Curve>)]) -> std::result::Result<(u32, u32, Vec
     let count = panels.len().max(1);
     let rows = count.div_ceil(COLUMNS);
     let cols = count.min(COLUMNS);
-    let (width, height) = (PANEL.0 * cols as u32, PANEL.1 * rows as u32);
+    let width = PANEL.0 * cols as u32;
+    // Overlaid runs get one legend strip above every panel (the runs are the same in each),
+    // so no legend hides a curve.
+    let labels: Vec<&str> = panels
+        .first()
+        .map(|(_, curves)| curves.iter().map(|(label, _)| label.as_str()).collect())
+        .unwrap_or_default();
+    let legend = labels.iter().any(|label| !label.is_empty());
+    let layout = if legend {
+        legend_layout(&labels, width)
+    } else {
+        Vec::new()
+    };
+    let strip = layout.last().map_or(0, |&(_, line)| (line + 1) * LEGEND_LINE + 6);
+    let height = strip + PANEL.1 * rows as u32;
     let mut rgb = vec![255u8; (width * height * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
         let e = |e: &dyn std::fmt::Display| e.to_string();
         root.fill(&WHITE).map_err(|x| e(&x))?;
-        let areas = root.split_evenly((rows, cols));
+        let (top, body) = root.split_vertically(strip);
+        let font = (FAMILY, LEGEND_FONT).into_font().color(&BLACK);
+        for (i, (label, &(x, line))) in labels.iter().zip(&layout).enumerate() {
+            let colour = PALETTE[i % PALETTE.len()];
+            let y = (3 + line * LEGEND_LINE + LEGEND_LINE / 2) as i32;
+            top.draw(&PathElement::new(
+                [(x, y), (x + LEGEND_SAMPLE, y)],
+                colour.stroke_width(3),
+            ))
+            .map_err(|x| e(&x))?;
+            let text_at = (x + LEGEND_SAMPLE + LEGEND_GAP.0, y - LEGEND_FONT as i32 / 2 - 1);
+            top.draw(&Text::new(label.to_string(), text_at, font.clone()))
+                .map_err(|x| e(&x))?;
+        }
+        let areas = body.split_evenly((rows, cols));
         for ((metric, curves), area) in panels.iter().zip(areas) {
             let all = || curves.iter().flat_map(|(_, pts)| pts.iter());
             let (x0, x1) = bounds(all().map(|p| p.0));
@@ -154,25 +208,10 @@ fn render(panels: &[(Metric, Vec<Curve>)]) -> std::result::Result<(u32, u32, Vec
                 .x_label_formatter(&|x| format_count(*x))
                 .draw()
                 .map_err(|x| e(&x))?;
-            let legend = curves.iter().any(|(label, _)| !label.is_empty());
-            for (i, (label, pts)) in curves.iter().enumerate() {
+            for (i, (_, pts)) in curves.iter().enumerate() {
                 let colour = PALETTE[i % PALETTE.len()];
-                let series = chart
-                    .draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))
-                    .map_err(|x| e(&x))?;
-                if legend {
-                    series.label(label.as_str()).legend(move |(x, y)| {
-                        PathElement::new([(x, y), (x + 16, y)], colour.stroke_width(2))
-                    });
-                }
-            }
-            if legend {
                 chart
-                    .configure_series_labels()
-                    .label_font((FAMILY, 11))
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK.mix(0.3))
-                    .draw()
+                    .draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))
                     .map_err(|x| e(&x))?;
             }
         }
@@ -261,6 +300,19 @@ mod tests {
         assert_eq!(&std::fs::read(path).unwrap()[1..4], b"PNG");
     }
 
+    /// Legend entries go left to right and wrap to a new line instead of passing the width.
+    #[test]
+    fn legend_entries_wrap_at_the_width() {
+        let at = legend_layout(&["a", "bb"], 840);
+        assert_eq!(at.len(), 2);
+        assert_eq!((at[0].1, at[1].1), (0, 0));
+        assert!(at[1].0 > at[0].0);
+        let long = "x".repeat(60);
+        let at = legend_layout(&[&long, &long, "y"], 840);
+        assert_eq!(at.iter().map(|a| a.1).collect::<Vec<_>>(), vec![0, 1, 1]);
+        assert_eq!(at[0].0, at[1].0);
+    }
+
     /// The trailing mean covers the point and the ones before it, fewer at the start; values
     /// that are not finite are left out.
     #[test]
@@ -318,14 +370,32 @@ mod tests {
             })
             .collect();
         let (width, height, rgb) = render(&panels).unwrap();
-        assert_eq!((width, height), (2 * PANEL.0, PANEL.1));
+        // One legend line above the panels: both labels fit in 840 pixels.
+        let strip = LEGEND_LINE + 6;
+        assert_eq!((width, height), (2 * PANEL.0, strip + PANEL.1));
+        let (legend, plots) = rgb.split_at((strip * width * 3) as usize);
         for colour in &PALETTE[..2] {
-            let hits = rgb
-                .chunks(3)
-                .filter(|p| p[0] == colour.0 && p[1] == colour.1 && p[2] == colour.2)
-                .count();
-            assert!(hits > 200, "{colour:?}: {hits} pixels");
+            let hits = |px: &[u8]| {
+                px.chunks(3)
+                    .filter(|p| p[0] == colour.0 && p[1] == colour.1 && p[2] == colour.2)
+                    .count()
+            };
+            assert!(
+                hits(plots) > 200,
+                "{colour:?}: {} pixels in the panels",
+                hits(plots)
+            );
+            assert!(
+                hits(legend) >= 16,
+                "{colour:?}: {} pixels in the legend",
+                hits(legend)
+            );
         }
+        let text = legend
+            .chunks(3)
+            .filter(|p| p[0] == p[1] && p[1] == p[2] && p[0] < 128)
+            .count();
+        assert!(text > 10, "legend labels: {text} dark pixels");
         assert!(compare(&runs, &[Metric::KlMean], 1, &out).is_err());
     }
 }
