@@ -14,7 +14,8 @@ use std::time::Duration;
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::{Device, Distribution, Tensor};
-use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use mujoban_learn::nn::{
     CellAttention, CellAttentionConfig, DiagGaussian, Drc, DrcConfig, GaussianHead, GaussianHeadConfig,
     ResNet, ResNetConfig, ResNetLstm, ResNetLstmConfig,
@@ -91,12 +92,19 @@ impl Controller {
     }
 }
 
-fn controllers(c: &mut Criterion) {
-    let mut group = c.benchmark_group("resnet_lstm");
+/// A criterion group of 10 samples after 1 s of warm-up, measured for `seconds`: these steps
+/// take tens of milliseconds to seconds each.
+fn small_group<'a>(c: &'a mut Criterion, name: &str, seconds: u64) -> BenchmarkGroup<'a, WallTime> {
+    let mut group = c.benchmark_group(name);
     group
         .sample_size(10)
         .warm_up_time(Duration::from_secs(1))
-        .measurement_time(Duration::from_secs(8));
+        .measurement_time(Duration::from_secs(seconds));
+    group
+}
+
+fn controllers(c: &mut Criterion) {
+    let mut group = small_group(c, "resnet_lstm", 8);
     let shapes = [
         ControllerShape {
             name: "paper",
@@ -163,11 +171,7 @@ fn controllers(c: &mut Criterion) {
 }
 
 fn planners(c: &mut Criterion) {
-    let mut group = c.benchmark_group("drc");
-    group
-        .sample_size(10)
-        .warm_up_time(Duration::from_secs(1))
-        .measurement_time(Duration::from_secs(6));
+    let mut group = small_group(c, "drc", 6);
     // The paper's widths at DRC(3, 3) and DRC(1, 1), and the planner's `cpu` preset at its
     // own learner batch (read from the preset, so the bench follows it).
     let preset = TaskConfig::from_toml(
@@ -230,11 +234,7 @@ fn planners(c: &mut Criterion) {
 /// One discrete MPO learner step with DRC policy and critic, at the shape and batch of the
 /// planner's `cpu-mpo` (fine-tuning) and `paper` presets, read from the presets.
 fn planner_mpo(c: &mut Criterion) {
-    let mut group = c.benchmark_group("planner_mpo");
-    group
-        .sample_size(10)
-        .warm_up_time(Duration::from_secs(1))
-        .measurement_time(Duration::from_secs(8));
+    let mut group = small_group(c, "planner_mpo", 8);
     let presets = [
         ("cpu_mpo", include_str!("../../../presets/planner-cpu-mpo.toml")),
         ("paper", include_str!("../../../presets/planner-paper.toml")),
@@ -279,11 +279,7 @@ fn planner_mpo(c: &mut Criterion) {
 /// evidence map and the classifier that follow it in `mujoban_agent::perception` are not in
 /// this step.
 fn perception(c: &mut Criterion) {
-    let mut group = c.benchmark_group("perception_frame");
-    group
-        .sample_size(10)
-        .warm_up_time(Duration::from_secs(1))
-        .measurement_time(Duration::from_secs(8));
+    let mut group = small_group(c, "perception_frame", 8);
     let preset: toml::Table = include_str!("../../../presets/perception-cpu.toml")
         .parse()
         .expect("the shipped preset parses");
