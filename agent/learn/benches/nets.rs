@@ -299,7 +299,9 @@ fn perception(c: &mut Criterion) {
         kernel: int(&net["attention_kernel"]),
         ..CellAttentionConfig::default()
     };
-    let frames = int(&train["envs"]) * int(&train["chunk"]);
+    // Acting reads one frame per world; learning, `chunk` frames of each.
+    let envs = int(&train["envs"]);
+    let frames = envs * int(&train["chunk"]);
     let [h, w] = encoder.image_size;
     let cells = attention.cells();
 
@@ -340,7 +342,7 @@ fn perception(c: &mut Criterion) {
     );
     let act_device = Device::flex();
     let m = build(&act_device);
-    let batch = int(&task["train"]["envs"]);
+    let batch = envs;
     let images = Tensor::<4>::random([batch, 3, h, w], Distribution::Uniform(0.0, 1.0), &act_device);
     let relative = Tensor::<3>::random([batch, cells, 2], Distribution::Uniform(-1.0, 1.0), &act_device);
     group.throughput(Throughput::Elements(batch as u64));

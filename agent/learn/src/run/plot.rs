@@ -82,8 +82,9 @@ pub fn plot(run: &RunDir) -> Result<PathBuf> {
 /// Draws `metrics` of several runs into `out`, one panel per metric and one coloured curve per
 /// run, labelled in one legend strip above the panels (on more lines when the labels do not
 /// fit on one), so that no legend hides a curve; each curve is the trailing mean of `smooth`
-/// logged points (1: as logged). `runs` pairs each run's label with its metrics lines. A metric no run logged
-/// is an error (a misspelt or unlogged name should not give an empty panel).
+/// logged points (1: as logged). `runs` pairs each run's label with its metrics lines. A
+/// metric no run logged is an error (a misspelt or unlogged name should not give an empty
+/// panel).
 pub fn compare(
     runs: &[(String, Vec<MetricsLine>)],
     metrics: &[Metric],
