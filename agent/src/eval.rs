@@ -22,6 +22,48 @@ use std::time::Instant;
 /// Evaluation seeds have this bit set; training seeds must not (they are drawn below 2^63).
 pub const EVAL_SEED_BIT: u64 = 1 << 63;
 
+/// Validation seeds have this bit set and [`EVAL_SEED_BIT`] clear: training-range seeds set
+/// apart for choosing an operating point (a threshold, a decoding rule) without looking at the
+/// evaluation seeds. Training runs draw their levels from their own seed streams below 2^63,
+/// so they could meet a validation seed only by chance.
+pub const VALIDATION_SEED_BIT: u64 = 1 << 62;
+
+/// Which seeds an evaluation plays.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SeedSet {
+    /// The evaluation seeds ([`EVAL_SEED_BIT`] set): every reported figure.
+    #[default]
+    Evaluation,
+    /// The validation seeds ([`VALIDATION_SEED_BIT`] set, [`EVAL_SEED_BIT`] clear).
+    Validation,
+}
+
+impl std::str::FromStr for SeedSet {
+    type Err = String;
+
+    /// `evaluation` or `validation`.
+    fn from_str(s: &str) -> std::result::Result<SeedSet, String> {
+        match s {
+            "evaluation" => Ok(SeedSet::Evaluation),
+            "validation" => Ok(SeedSet::Validation),
+            _ => Err(format!(
+                "unknown seed set '{s}' (expected evaluation or validation)"
+            )),
+        }
+    }
+}
+
+impl SeedSet {
+    /// The bit that marks the set's seeds.
+    pub fn bit(self) -> u64 {
+        match self {
+            SeedSet::Evaluation => EVAL_SEED_BIT,
+            SeedSet::Validation => VALIDATION_SEED_BIT,
+        }
+    }
+}
+
 /// Settings of an evaluation run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EvalConfig {
@@ -31,9 +73,12 @@ pub struct EvalConfig {
     pub episodes: usize,
     /// Episode limit (default 4800 steps = 240 s).
     pub time_limit: TimeLimit,
-    /// Offset of the evaluation seeds (default 0); episode `i` of difficulty `d` uses seed
-    /// `EVAL_SEED_BIT | offset + d * 1_000_000 + i`.
+    /// Offset of the seeds (default 0); episode `i` of difficulty `d` uses seed
+    /// `bit | offset + d * 1_000_000 + i`, with `bit` the [`SeedSet`]'s.
     pub seed_offset: u64,
+    /// Which seeds (default the evaluation seeds).
+    #[serde(default)]
+    pub seeds: SeedSet,
     /// Evaluate on levels sampled (by episode seed) from this Boxoban directory or level file
     /// instead of the generated difficulties, reported as "level set" (default `None`).
     pub level_set: Option<PathBuf>,
@@ -50,6 +95,7 @@ impl Default for EvalConfig {
             episodes: 512,
             time_limit: TimeLimit::EVAL,
             seed_offset: 0,
+            seeds: SeedSet::Evaluation,
             level_set: None,
             batch: 16,
             env: EnvConfig::default(),
@@ -147,7 +193,7 @@ pub struct EvalReport {
 /// The seed of episode `i` of a group (`None` = the level set).
 pub fn eval_seed(config: &EvalConfig, difficulty: Option<Difficulty>, i: usize) -> u64 {
     let d = difficulty.map_or(0, |d| d.number() as u64);
-    EVAL_SEED_BIT | (config.seed_offset + d * 1_000_000 + i as u64)
+    config.seeds.bit() | (config.seed_offset + d * 1_000_000 + i as u64)
 }
 
 /// The pixels an agent's needs call for, or `None` for none.
@@ -459,9 +505,13 @@ impl EvalReport {
         };
         let hardest = self.difficulties.iter().max_by_key(|d| d.difficulty);
         s.push_str(&format!(
-            "Agent `{}`, {} episodes per difficulty, time limit {} steps ({:.0} s), {:.1} s wall on {} threads.\n\n",
+            "Agent `{}`, {} episodes per difficulty on {} seeds, time limit {} steps ({:.0} s), {:.1} s wall on {} threads.\n\n",
             self.agent,
             self.config.episodes,
+            match self.config.seeds {
+                SeedSet::Evaluation => "evaluation",
+                SeedSet::Validation => "validation",
+            },
             self.config.time_limit.steps(),
             self.config.time_limit.seconds(self.config.env.control_dt),
             self.wall_seconds,
@@ -526,5 +576,40 @@ impl EvalReport {
             ));
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn validation_seeds_are_training_range_seeds_apart_from_the_evaluation_seeds() {
+        let eval = EvalConfig::default();
+        let val = EvalConfig {
+            seeds: SeedSet::Validation,
+            ..EvalConfig::default()
+        };
+        for d in [None, Some(Difficulty::Easy), Some(Difficulty::Hard)] {
+            for i in [0, 1, 511] {
+                let (e, v) = (eval_seed(&eval, d, i), eval_seed(&val, d, i));
+                assert_ne!(e & EVAL_SEED_BIT, 0, "evaluation seed {e:#x}");
+                assert_eq!(
+                    v & EVAL_SEED_BIT,
+                    0,
+                    "validation seed {v:#x} is a training-range seed"
+                );
+                assert_ne!(v & VALIDATION_SEED_BIT, 0, "validation seed {v:#x}");
+                assert_eq!(e & !EVAL_SEED_BIT, v & !VALIDATION_SEED_BIT, "same offsets");
+            }
+        }
+        assert_eq!("validation".parse::<SeedSet>(), Ok(SeedSet::Validation));
+        assert_eq!("evaluation".parse::<SeedSet>(), Ok(SeedSet::Evaluation));
+        assert!(
+            "test"
+                .parse::<SeedSet>()
+                .unwrap_err()
+                .contains("expected evaluation or validation")
+        );
     }
 }

@@ -1,8 +1,10 @@
 //! The learned controller and its completion predictor (AGENT.md section 2): the network
 //! ([`net`]), its inputs ([`inputs`]), the `cpu` recipe's DAgger run from the scripted
 //! controller ([`dagger`], with its [`dataset`]), its MPO fine-tuning with the asymmetric
-//! critic ([`mpo`], on the [`privileged`] inputs) and the deployable [`LearnedController`].
+//! critic ([`mpo`], on the [`privileged`] inputs) and the deployable [`LearnedController`],
+//! which reads its model folder's [`acting`] settings.
 
+pub mod acting;
 pub mod config;
 pub mod controller;
 pub mod dagger;
@@ -13,6 +15,7 @@ pub mod net;
 pub mod privileged;
 pub mod task;
 
+pub use acting::{ACTING_FILE, ActingConfig};
 pub use config::{ControllerDaggerConfig, ControllerMpoConfig};
 pub use controller::{LearnedController, RETRY_NOISE};
 pub use dagger::{ControllerCounters, ControllerDagger};

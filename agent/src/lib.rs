@@ -41,7 +41,7 @@ pub use agent::{Agent, Needs};
 pub use classical::classical_agent;
 pub use controller::Controller;
 pub use error::{Error, Result};
-pub use eval::{EvalConfig, EvalReport, Failure, evaluate, run_episodes};
+pub use eval::{EvalConfig, EvalReport, Failure, SeedSet, evaluate, run_episodes};
 pub use learned_controller::LearnedController;
 pub use learned_planner::LearnedPlanner;
 pub use modular::ModularAgent;

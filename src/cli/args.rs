@@ -107,9 +107,13 @@ pub struct ProtocolArgs {
     /// Episode time limit, seconds of simulated time (240 s = 4800 steps).
     #[arg(long, default_value = "240")]
     pub time_limit: f64,
-    /// Offset of the evaluation seeds.
+    /// Offset of the seeds.
     #[arg(long, default_value_t = 0)]
     pub seed_offset: u64,
+    /// Which seeds: `evaluation` (bit 63 set; every reported figure) or `validation` (bit 62
+    /// set, bit 63 clear; for choosing an operating point without the evaluation seeds).
+    #[arg(long, default_value = "evaluation")]
+    pub seeds: mujoban_agent::SeedSet,
     /// Slots of the batched environment.
     #[arg(long, default_value_t = 16)]
     pub batch: usize,
@@ -121,6 +125,7 @@ impl ProtocolArgs {
         let mut config = mujoban_agent::EvalConfig {
             episodes: self.episodes,
             seed_offset: self.seed_offset,
+            seeds: self.seeds,
             batch: self.batch,
             ..mujoban_agent::EvalConfig::default()
         };

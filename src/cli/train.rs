@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 15] = [
+pub const PRESETS: [(&str, &str); 17] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
@@ -50,6 +50,14 @@ pub const PRESETS: [(&str, &str); 15] = [
         include_str!("../../presets/controller-cpu-stage4.toml"),
     ),
     (
+        "controller-cpu-stage5",
+        include_str!("../../presets/controller-cpu-stage5.toml"),
+    ),
+    (
+        "controller-cpu-stage6",
+        include_str!("../../presets/controller-cpu-stage6.toml"),
+    ),
+    (
         "controller-cpu-mpo",
         include_str!("../../presets/controller-cpu-mpo.toml"),
     ),
@@ -73,7 +81,8 @@ pub struct Args {
     /// preset by its full name (`point-mass`, `sokoban-easy`, `planner-cpu`, `planner-cpu-dead`,
     /// `planner-cpu-dead-2`, `planner-cpu-mpo`, `planner-cpu-stage2`, `planner-paper`,
     /// `controller-cpu`, `controller-cpu-stage2`, `controller-cpu-stage3`, `controller-cpu-stage4`,
-    /// `controller-cpu-mpo`, `controller-paper`, `perception-cpu`).
+    /// `controller-cpu-stage5`, `controller-cpu-stage6`, `controller-cpu-mpo`, `controller-paper`,
+    /// `perception-cpu`).
     #[arg(required_unless_present_any = ["config", "resume"])]
     target: Option<String>,
     /// The module's preset (default `cpu`): `train planner --preset cpu` reads
@@ -388,6 +397,8 @@ mod tests {
             ("cpu-stage2", "../runs/controller/model"),
             ("cpu-stage3", "../runs/controller-2/model"),
             ("cpu-stage4", "../runs/controller-3/model"),
+            ("cpu-stage5", "../runs/controller-4/model"),
+            ("cpu-stage6", "../runs/controller-5/model"),
             ("cpu-mpo", "../runs/controller-4/model"),
         ] {
             let c = stage(name);
@@ -415,6 +426,11 @@ mod tests {
         assert_eq!(
             stage("cpu-stage4").task.dagger.imitation_loss,
             mujoban_agent::learned_controller::config::ImitationLoss::L1
+        );
+        assert!(
+            stage("cpu-stage6").task.dagger.completion_head_only
+                && !stage("cpu-stage5").task.dagger.completion_head_only,
+            "stage 6 retrains the completion head alone"
         );
         assert_eq!(
             mpo.task.dagger.teacher_share(0),

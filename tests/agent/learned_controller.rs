@@ -188,6 +188,36 @@ fn dagger_resumed_at_a_segment_boundary_equals_the_uninterrupted_run() {
     assert!(e.to_string().contains("another shape"), "{e}");
 }
 
+/// Training the completion head alone (`completion_head_only`) changes the predictor's
+/// outputs and leaves every action output bit for bit as `init` gave it.
+#[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
+fn completion_head_only_recalibrates_the_predictor_and_keeps_the_policy() {
+    let init_dir = scratch("head-only-init");
+    let start = ControllerDagger::new(tiny_dagger(), tiny_net(), None, None)
+        .unwrap()
+        .net();
+    start.save(&init_dir).unwrap();
+    let config = ControllerDaggerConfig {
+        seed: 9,
+        env_steps: 240,
+        completion_head_only: true,
+        init: Some(init_dir),
+        ..tiny_dagger()
+    };
+    let mut run = ControllerDagger::new(config, tiny_net(), None, None).unwrap();
+    let done = run.run(u64::MAX, &StopFlag::new()).unwrap();
+    assert!(done.learner_steps > 0, "{done:?}");
+    let (before, after) = (fingerprint(&start), fingerprint(&run.net()));
+    let actions = |f: &[f32]| f.chunks(3).flat_map(|o| [o[0], o[1]]).collect::<Vec<f32>>();
+    let completions = |f: &[f32]| f.chunks(3).map(|o| o[2]).collect::<Vec<f32>>();
+    assert_eq!(actions(&before), actions(&after), "the policy is init's");
+    assert_ne!(completions(&before), completions(&after), "the predictor learned");
+}
+
 /// MPO fine-tuning (critic, targets, duals, the rows' outcomes) resumes exactly as well, and
 /// its log shows the critic learning from the first learner step and the policy's MPO terms
 /// only after the critic's warm-up.

@@ -56,6 +56,12 @@ pub struct ControllerDaggerConfig {
     pub completion_weight: f32,
     /// The imitation loss on the actions (default `mse`).
     pub imitation_loss: ImitationLoss,
+    /// Train the completion head alone (default false): the torso and the policy head keep
+    /// `init`'s weights, the completion loss reaches only its head and the action loss is
+    /// measured but not stepped. For recalibrating the predictor to a policy trained on
+    /// (the student acts with that fixed policy, so the labels come from its own states).
+    /// Needs `init`; not with MPO.
+    pub completion_head_only: bool,
     /// Learner steps between metrics lines (default 25).
     pub log_every: u64,
     /// Env steps between checkpoints, each starting fresh episodes (default 20,000).
@@ -92,6 +98,7 @@ impl Default for ControllerDaggerConfig {
             lr: 5e-4,
             completion_weight: 0.5,
             imitation_loss: ImitationLoss::Mse,
+            completion_head_only: false,
             log_every: 25,
             segment_steps: 20_000,
             keep_checkpoints: 1,
@@ -134,6 +141,12 @@ impl ControllerDaggerConfig {
         }
         if self.dataset_capacity / self.envs < 4 * self.window {
             return bad("dataset_capacity", "must hold at least 4 windows per env");
+        }
+        if self.completion_head_only && self.init.is_none() {
+            return bad(
+                "completion_head_only",
+                "needs `init`: a trained network whose predictor to recalibrate",
+            );
         }
         Ok(())
     }
@@ -277,6 +290,24 @@ mod tests {
             ..ControllerDaggerConfig::default()
         };
         assert!(bad.validate().is_err());
+    }
+
+    #[test]
+    fn the_completion_head_alone_needs_a_network_to_start_from() {
+        let alone = ControllerDaggerConfig {
+            completion_head_only: true,
+            ..ControllerDaggerConfig::default()
+        };
+        let err = alone.validate().unwrap_err().to_string();
+        assert!(
+            err.contains("completion_head_only") && err.contains("init"),
+            "{err}"
+        );
+        let with_init = ControllerDaggerConfig {
+            init: Some("runs/x/model".into()),
+            ..alone
+        };
+        assert!(with_init.validate().is_ok());
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! The learned controller as a [`Controller`]: one slot's recurrent state over the shared
 //! network, and its completion predictor's verdict each step.
 
+use super::acting::ActingConfig;
 use super::inputs::{FEATURES, IMAGE_BYTES, downsample, write_features};
 use super::net::{ControllerNet, SlotState, StepOutput};
 use crate::agent::Needs;
@@ -45,10 +46,11 @@ pub struct LearnedController {
     features: Vec<f32>,
     retrying: bool,
     rng: SeededRng,
+    acting: ActingConfig,
 }
 
 impl LearnedController {
-    /// A controller acting with `net`.
+    /// A controller acting with `net` under the default [`ActingConfig`].
     pub fn new(net: ControllerNet) -> LearnedController {
         LearnedController {
             state: net.initial_state(),
@@ -61,10 +63,17 @@ impl LearnedController {
             features: vec![0.0; FEATURES],
             retrying: false,
             rng: SeededRng::new(NOISE_SEED),
+            acting: ActingConfig::default(),
         }
     }
 
-    /// Loads the model folder `dir` (see [`ControllerNet::load`]).
+    /// The same controller reading its network's outputs as `acting` says.
+    pub fn with_acting(self, acting: ActingConfig) -> LearnedController {
+        LearnedController { acting, ..self }
+    }
+
+    /// Loads the model folder `dir`: the network ([`ControllerNet::load`]) and its optional
+    /// `acting.toml` ([`ActingConfig::load`]).
     pub fn load(dir: &Path) -> Result<LearnedController> {
         if !mujoban_learn::run::has_weights(dir) {
             return Err(crate::error::Error::NotTrained {
@@ -72,7 +81,8 @@ impl LearnedController {
                 command: "mujoban train controller --preset cpu",
             });
         }
-        Ok(LearnedController::new(ControllerNet::load(dir)?))
+        let acting = ActingConfig::load(dir)?;
+        Ok(LearnedController::new(ControllerNet::load(dir)?).with_acting(acting))
     }
 
     /// The modular agent `name` of this controller (cloned into every slot) and the planners
@@ -137,7 +147,7 @@ impl Controller for LearnedController {
 
     fn predict_completion(&mut self, goal: &Goal, obs: &ObsView) -> Option<bool> {
         let out = self.forward(goal, obs, false);
-        let done = out.completion > 0.5;
+        let done = out.completion > self.acting.completion_threshold;
         self.completed = done;
         self.pending = (!done).then_some(out);
         Some(done)

@@ -33,6 +33,7 @@
 //! in every slot; a run resumed from such a checkpoint continues exactly as the uninterrupted
 //! one (physics worlds are not saved: the segment boundary is where none is running).
 
+use super::acting::DEFAULT_COMPLETION_THRESHOLD;
 use super::config::{ControllerDaggerConfig, ControllerMpoConfig};
 use super::dataset::{Dataset, Outcome, Row};
 use super::inputs::{FEATURES, IMAGE_BYTES, downsample, write_features};
@@ -384,7 +385,7 @@ impl ControllerDagger {
             let out = net.step(&imgs, &features, &mut refs)?;
             for (k, &i) in continuing.iter().enumerate() {
                 let label = self.env.instructions().outputs().completed_label[i] != 0;
-                let said = out[k].completion > 0.5;
+                let said = out[k].completion > DEFAULT_COMPLETION_THRESHOLD;
                 count_prediction(&mut self.window, said, label);
                 let s = &mut self.slots[i];
                 let weight = 1.0 + s.missed as f32;
@@ -478,7 +479,11 @@ impl ControllerDagger {
                     executed: [0.0; ACTIONS],
                     critic: &critic[k * c..(k + 1) * c],
                 };
-                count_prediction(&mut self.window, out[k].completion > 0.5, label);
+                count_prediction(
+                    &mut self.window,
+                    out[k].completion > DEFAULT_COMPLETION_THRESHOLD,
+                    label,
+                );
                 self.drive(i, &mut row, &states[k], out[k].mean, &mut actions);
             }
         }

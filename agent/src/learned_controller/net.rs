@@ -94,6 +94,21 @@ pub struct ControllerOutput<const D: usize> {
     pub completion: Tensor<D>,
 }
 
+/// Which part of the network a learner step's losses reach.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Trained {
+    /// Every part: both losses reach the torso.
+    Whole,
+    /// The policy head reads a detached copy of the torso's output: the action loss trains
+    /// the policy head only, the completion loss still trains the torso (MPO's
+    /// `policy_head_only`).
+    PolicyHead,
+    /// The torso and the policy head run without gradients: the completion loss trains the
+    /// completion head only, and the action loss trains nothing (DAgger's
+    /// `completion_head_only`).
+    CompletionHead,
+}
+
 /// The controller network, built by [`ControllerNetConfig::init`].
 #[derive(Module, Debug)]
 pub struct ControllerModel {
@@ -103,18 +118,21 @@ pub struct ControllerModel {
 }
 
 impl ControllerModel {
-    /// The two heads on the torso's output `core` and the vector inputs; the policy head
-    /// reads `policy_core`, which is `core` itself or a detached copy of it.
+    /// The two heads on the torso's outputs and the vector inputs: the policy head reads
+    /// `policy_core`, the completion head `completion_core` (each the torso's output itself
+    /// or a detached copy of it).
     fn heads<const D: usize>(
         &self,
         policy_core: Tensor<D>,
-        core: Tensor<D>,
+        completion_core: Tensor<D>,
         features: Tensor<D>,
     ) -> ControllerOutput<D> {
         let policy_in = Tensor::cat(vec![policy_core, features.clone()], D - 1);
         ControllerOutput {
             mean: tanh(self.policy.forward(policy_in)),
-            completion: self.completion.forward(Tensor::cat(vec![core, features], D - 1)),
+            completion: self
+                .completion
+                .forward(Tensor::cat(vec![completion_core, features], D - 1)),
         }
     }
 
@@ -131,28 +149,36 @@ impl ControllerModel {
         state: Option<CoreState>,
         starts: Tensor<2>,
     ) -> ControllerOutput<3> {
-        self.forward_with(false, images, features, state, starts)
+        self.forward_with(Trained::Whole, images, features, state, starts)
     }
 
-    /// [`ControllerModel::forward`], or with `policy_head_only` the policy head reading a
-    /// detached copy of the torso's output: a loss on the mean then trains the policy head
-    /// only, while the completion logit still trains the torso (MPO's `policy_head_only`).
-    /// Same shapes.
+    /// [`ControllerModel::forward`] with the gradients of the losses confined to `trained`
+    /// (the outputs are the same for every choice). Same shapes.
     pub fn forward_with(
         &self,
-        policy_head_only: bool,
+        trained: Trained,
         images: Tensor<5>,
         features: Tensor<3>,
         state: Option<CoreState>,
         starts: Tensor<2>,
     ) -> ControllerOutput<3> {
+        if trained == Trained::CompletionHead {
+            // No graph through the torso or the policy head at all (a branch that is never
+            // back-propagated would keep its autodiff nodes alive): only the completion
+            // head's parameters require gradients here.
+            let frozen = ControllerModel {
+                torso: self.torso.clone().no_grad(),
+                policy: self.policy.clone().no_grad(),
+                completion: self.completion.clone(),
+            };
+            return frozen.forward_with(Trained::Whole, images, features, state, starts);
+        }
         let (core, _) = self
             .torso
             .forward(images, Some(features.clone()), state, Some(starts));
-        let policy_core = if policy_head_only {
-            core.clone().detach()
-        } else {
-            core.clone()
+        let policy_core = match trained {
+            Trained::PolicyHead => core.clone().detach(),
+            _ => core.clone(),
         };
         self.heads(policy_core, core, features)
     }
@@ -341,41 +367,58 @@ mod tests {
     use super::*;
     use burn::optim::GradientsParams;
 
-    /// The head-only forward gives the plain forward's outputs; a loss on its mean reaches
-    /// the policy head but not the torso, while a loss on its completion logit still reaches
-    /// the torso (and the plain forward's mean does too).
+    /// Every head-only forward gives the plain forward's outputs. With the policy head alone
+    /// a loss on the mean reaches that head but not the torso, while a loss on the completion
+    /// logit still reaches the torso (and the plain forward's mean does too); with the
+    /// completion head alone the completion loss reaches that head and not the torso.
     #[test]
-    fn policy_head_only_keeps_policy_gradients_out_of_the_torso() {
+    fn head_only_forwards_keep_that_heads_gradients_out_of_the_torso() {
         let device = Device::flex().autodiff();
         let model = init_model(&ControllerNetConfig::default(), &device, 3).unwrap();
         let (b, t) = (2, 3);
         let images = Tensor::<5>::ones([b, t, 3, IMAGE_SIZE, IMAGE_SIZE], &device).mul_scalar(0.3);
         let features = Tensor::<3>::ones([b, t, FEATURES], &device).mul_scalar(0.1);
         let starts = Tensor::<2>::zeros([b, t], &device);
-        let run = |head_only: bool| {
+        let run = |trained: Trained| {
             let (i, f, s) = (images.clone(), features.clone(), starts.clone());
-            model.forward_with(head_only, i, f, None, s)
+            model.forward_with(trained, i, f, None, s)
         };
         let values = |x: Tensor<3>| x.into_data().try_to_vec::<f32>().unwrap();
-        let (plain, split) = (run(false), run(true));
-        assert_eq!(values(plain.mean), values(split.mean));
-        assert_eq!(values(plain.completion), values(split.completion));
+        for trained in [Trained::PolicyHead, Trained::CompletionHead] {
+            let (plain, split) = (run(Trained::Whole), run(trained));
+            assert_eq!(values(plain.mean), values(split.mean), "{trained:?}");
+            assert_eq!(values(plain.completion), values(split.completion), "{trained:?}");
+        }
         // A fresh forward per backward: burn's tape is consumed by each.
         let torso = |loss: Tensor<1>| GradientsParams::from_grads(loss.backward(), &model.torso).len();
         let head = |loss: Tensor<1>| GradientsParams::from_grads(loss.backward(), &model.policy).len();
         assert_eq!(
-            torso(run(true).mean.sum()),
+            torso(run(Trained::PolicyHead).mean.sum()),
             0,
             "the mean's loss stays in the head"
         );
-        assert!(head(run(true).mean.sum()) > 0, "the policy head learns");
         assert!(
-            torso(run(true).completion.sum()) > 0,
+            head(run(Trained::PolicyHead).mean.sum()) > 0,
+            "the policy head learns"
+        );
+        assert!(
+            torso(run(Trained::PolicyHead).completion.sum()) > 0,
             "the completion loss trains the torso"
         );
         assert!(
-            torso(run(false).mean.sum()) > 0,
+            torso(run(Trained::Whole).mean.sum()) > 0,
             "the plain forward trains the torso"
+        );
+        let completion_head =
+            |loss: Tensor<1>| GradientsParams::from_grads(loss.backward(), &model.completion).len();
+        assert_eq!(
+            torso(run(Trained::CompletionHead).completion.sum()),
+            0,
+            "the completion loss stays in its head"
+        );
+        assert!(
+            completion_head(run(Trained::CompletionHead).completion.sum()) > 0,
+            "the completion head learns"
         );
     }
 }

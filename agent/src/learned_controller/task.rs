@@ -5,7 +5,7 @@
 use super::config::{ControllerDaggerConfig, ControllerMpoConfig};
 use super::dagger::{ControllerCounters, ControllerDagger};
 use super::net::ControllerNetConfig;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::run_config::{parse_run_config, task_kind};
 use mujoban_learn::run::{RunDir, StopFlag, plot};
 use serde::{Deserialize, Serialize};
@@ -47,6 +47,11 @@ impl ControllerRunConfig {
         c.task.dagger.validate()?;
         if let Some(m) = &c.task.mpo {
             m.validate()?;
+            if c.task.dagger.completion_head_only {
+                return Err(Error::Config(
+                    "dagger.completion_head_only trains the predictor by imitation: drop [task.mpo]".into(),
+                ));
+            }
         }
         Ok(c)
     }

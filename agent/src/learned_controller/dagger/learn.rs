@@ -8,7 +8,7 @@ use crate::learned_controller::config::ImitationLoss;
 use crate::learned_controller::dataset::Windows;
 use crate::learned_controller::inputs::{FEATURES, IMAGE_SIZE};
 use crate::learned_controller::mpo::MpoBatch;
-use crate::learned_controller::net::{ACTIONS, state_tensor};
+use crate::learned_controller::net::{ACTIONS, Trained, state_tensor};
 use burn::optim::GradientsParams;
 use burn::prelude::*;
 use burn::tensor::activation::relu;
@@ -55,8 +55,14 @@ impl ControllerDagger {
             .mpo
             .as_ref()
             .map(|_| (x.clone(), f.clone(), state.clone(), starts.clone()));
-        let head_only = self.mpo.as_ref().is_some_and(|m| m.config().policy_head_only);
-        let out = self.model.forward_with(head_only, x, f, Some(state), starts);
+        let trained = if self.config.completion_head_only {
+            Trained::CompletionHead
+        } else if self.mpo.as_ref().is_some_and(|m| m.config().policy_head_only) {
+            Trained::PolicyHead
+        } else {
+            Trained::Whole
+        };
+        let out = self.model.forward_with(trained, x, f, Some(state), starts);
         let target = matrix(&w.actions, n * t, ACTIONS, d)?.reshape([n, t, ACTIONS]);
         let act_mask_t = matrix(&act_mask, n, t, d)?;
         let mean = out.mean.clone();
@@ -118,6 +124,11 @@ impl ControllerDagger {
                     e.0 += v;
                     e.1 += 1;
                 }
+            }
+            _ if self.config.completion_head_only => {
+                // The action loss is measured, not stepped: only the completion head learns.
+                let grads = GradientsParams::from_grads(completion.backward(), &self.model);
+                self.model = self.opt.step(self.config.lr, self.model.clone(), grads);
             }
             _ => {
                 let loss = loss_action.clone() + completion;
