@@ -58,8 +58,8 @@ pub struct ControllerDaggerConfig {
     pub imitation_loss: ImitationLoss,
     /// Train the completion head alone (default false): the torso and the policy head keep
     /// `init`'s weights, the completion loss reaches only its head and the action loss is
-    /// measured but not stepped. For recalibrating the predictor to a policy trained on
-    /// (the student acts with that fixed policy, so the labels come from its own states).
+    /// measured but not stepped. It recalibrates the predictor of an already trained policy:
+    /// the student acts with that fixed policy, so the labels come from its own states.
     /// Needs `init`; not with MPO.
     pub completion_head_only: bool,
     /// Learner steps between metrics lines (default 25).

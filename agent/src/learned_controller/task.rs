@@ -99,3 +99,22 @@ pub fn train_controller(
         curves,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_completion_head_alone_is_refused_with_mpo() {
+        let mpo = include_str!("../../../presets/controller-cpu-mpo.toml");
+        assert!(ControllerRunConfig::from_toml(mpo, "cpu-mpo").is_ok());
+        let both = mpo.replace("[task.dagger]", "[task.dagger]\ncompletion_head_only = true");
+        let err = ControllerRunConfig::from_toml(&both, "both")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("completion_head_only") && err.contains("task.mpo"),
+            "{err}"
+        );
+    }
+}
