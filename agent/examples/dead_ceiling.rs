@@ -44,13 +44,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut obs = vec![0u8; mujoban_levels::ABSTRACT_LEN];
     for i in 0..n {
         let level = generate(Difficulty::Hard, FIRST_SEED + i)?;
-        let grid = level.grid().clone();
-        let solver = Solver::new(&grid);
+        let grid = level.grid();
+        let solver = Solver::new(grid);
         let mut state: State = *level.state();
         let mut seen = HashSet::from([state]);
         let mut done = false;
         for _ in 0..MAX_STEPS {
-            mujoban_levels::encoding::encode(&grid, &state, &mut obs);
+            mujoban_levels::encoding::encode(grid, &state, &mut obs);
             let (logits, dead) = net.heads(&obs, 1)?;
             let dead = dead.ok_or("the planner has no dead head")?;
             let dead = if oracle {
@@ -58,7 +58,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let mut exact = vec![-1.0f32; Action::COUNT];
                 for a in Action::ALL {
                     let mut next = state;
-                    if let Move::Pushed { .. } = rules::apply(&grid, &mut next, a)
+                    if let Move::Pushed { .. } = rules::apply(grid, &mut next, a)
                         && let Outcome::Unsolvable = solver.solve(&next, &budget).outcome
                     {
                         exact[a.index()] = 1.0;
@@ -68,10 +68,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             } else {
                 dead
             };
-            let action = choose(&logits, Some(&dead), &grid, &state, Greedy::Safe, &seen);
-            rules::apply(&grid, &mut state, action);
+            let action = choose(&logits, Some(&dead), grid, &state, Greedy::Safe, &seen);
+            rules::apply(grid, &mut state, action);
             seen.insert(state);
-            if rules::is_solved(&grid, &state) {
+            if rules::is_solved(grid, &state) {
                 done = true;
                 break;
             }

@@ -42,19 +42,24 @@ pub enum SeedSet {
 impl std::str::FromStr for SeedSet {
     type Err = String;
 
-    /// `evaluation` or `validation`.
+    /// A set by its [`SeedSet::name`].
     fn from_str(s: &str) -> std::result::Result<SeedSet, String> {
-        match s {
-            "evaluation" => Ok(SeedSet::Evaluation),
-            "validation" => Ok(SeedSet::Validation),
-            _ => Err(format!(
-                "unknown seed set '{s}' (expected evaluation or validation)"
-            )),
-        }
+        [SeedSet::Evaluation, SeedSet::Validation]
+            .into_iter()
+            .find(|set| set.name() == s)
+            .ok_or_else(|| format!("unknown seed set '{s}' (expected evaluation or validation)"))
     }
 }
 
 impl SeedSet {
+    /// The set's name on the command line and in reports: `evaluation` or `validation`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SeedSet::Evaluation => "evaluation",
+            SeedSet::Validation => "validation",
+        }
+    }
+
     /// The bit that marks the set's seeds.
     pub fn bit(self) -> u64 {
         match self {
@@ -508,10 +513,7 @@ impl EvalReport {
             "Agent `{}`, {} episodes per difficulty on {} seeds, time limit {} steps ({:.0} s), {:.1} s wall on {} threads.\n\n",
             self.agent,
             self.config.episodes,
-            match self.config.seeds {
-                SeedSet::Evaluation => "evaluation",
-                SeedSet::Validation => "validation",
-            },
+            self.config.seeds.name(),
             self.config.time_limit.steps(),
             self.config.time_limit.seconds(self.config.env.control_dt),
             self.wall_seconds,

@@ -118,21 +118,18 @@ pub struct ControllerModel {
 }
 
 impl ControllerModel {
-    /// The two heads on the torso's outputs and the vector inputs: the policy head reads
-    /// `policy_core`, the completion head `completion_core` (each the torso's output itself
-    /// or a detached copy of it).
+    /// The two heads on the torso's output `core` and the vector inputs; the policy head
+    /// reads `policy_core`, which is `core` itself or a detached copy of it.
     fn heads<const D: usize>(
         &self,
         policy_core: Tensor<D>,
-        completion_core: Tensor<D>,
+        core: Tensor<D>,
         features: Tensor<D>,
     ) -> ControllerOutput<D> {
         let policy_in = Tensor::cat(vec![policy_core, features.clone()], D - 1);
         ControllerOutput {
             mean: tanh(self.policy.forward(policy_in)),
-            completion: self
-                .completion
-                .forward(Tensor::cat(vec![completion_core, features], D - 1)),
+            completion: self.completion.forward(Tensor::cat(vec![core, features], D - 1)),
         }
     }
 
