@@ -8,6 +8,7 @@ pub mod fidelity;
 pub mod levels;
 pub mod perception;
 pub mod plot;
+pub mod recipe;
 pub mod render;
 pub mod rollout;
 pub mod table;

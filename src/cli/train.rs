@@ -7,12 +7,14 @@ use mujoban_agent::learned_controller::{ControllerRunConfig, train_controller};
 use mujoban_agent::perception::{PerceptionRunConfig, train_perception};
 use mujoban_agent::planner_stage2::{Stage2RunConfig, train_planner_stage2};
 use mujoban_learn::run::{RunDir, StopFlag};
-use mujoban_learn::task::{TaskConfig, train_task};
+use mujoban_learn::task::{MODEL_DIR, Task, TaskConfig, train_task};
 use std::path::{Path, PathBuf};
+
+use super::recipe;
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 17] = [
+pub const PRESETS: [(&str, &str); 18] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
@@ -27,6 +29,10 @@ pub const PRESETS: [(&str, &str); 17] = [
     (
         "planner-cpu-dead-2",
         include_str!("../../presets/planner-cpu-dead-2.toml"),
+    ),
+    (
+        "planner-cpu-dead-3",
+        include_str!("../../presets/planner-cpu-dead-3.toml"),
     ),
     (
         "planner-cpu-stage2",
@@ -77,12 +83,9 @@ const MODULES: [&str; 3] = ["controller", "planner", "perception"];
 /// Arguments of `mujoban train`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// A learned module (`planner`, `controller`, `perception`) with `--preset`, or a task
-    /// preset by its full name (`point-mass`, `sokoban-easy`, `planner-cpu`, `planner-cpu-dead`,
-    /// `planner-cpu-dead-2`, `planner-cpu-mpo`, `planner-cpu-stage2`, `planner-paper`,
-    /// `controller-cpu`, `controller-cpu-stage2`, `controller-cpu-stage3`, `controller-cpu-stage4`,
-    /// `controller-cpu-stage5`, `controller-cpu-stage6`, `controller-cpu-mpo`, `controller-paper`,
-    /// `perception-cpu`).
+    /// A learned module (`planner`, `controller`, `perception`) with `--preset` or `--recipe`,
+    /// or a task preset by its full name (`point-mass`, `planner-cpu`, ...; an unknown name
+    /// lists them all).
     #[arg(required_unless_present_any = ["config", "resume"])]
     target: Option<String>,
     /// The module's preset (default `cpu`): `train planner --preset cpu` reads
@@ -98,6 +101,12 @@ pub struct Args {
     /// Continue the run in this folder from its latest checkpoint, with its saved config.
     #[arg(long, conflicts_with_all = ["target", "preset", "config"])]
     resume: Option<PathBuf>,
+    /// A recipe instead of one preset: its presets run one after the other in sub-folders of
+    /// `--run-dir`, each starting from the model the one before wrote (`train controller
+    /// --recipe cpu` makes the shipped controller from scratch). `--resume` on the folder
+    /// continues it.
+    #[arg(long, requires = "target", conflicts_with_all = ["preset", "config", "resume"])]
+    recipe: Option<String>,
     /// With `--resume`: a new budget in env steps (e.g. to extend a finished run), written
     /// into the run's saved config before continuing.
     #[arg(long, requires = "resume")]
@@ -129,7 +138,67 @@ pub enum RunConfig {
 }
 
 impl RunConfig {
-    fn parse(text: &str, source: impl Into<PathBuf>) -> Result<RunConfig> {
+    /// Sets the run's budget in env steps (planner steps for stage 2) and saves the config
+    /// into `run`, printing the change.
+    fn set_env_steps(&mut self, n: u64, run: &RunDir) -> Result<()> {
+        match self {
+            RunConfig::Task(c) => {
+                println!("budget: {} -> {n} env steps", c.env_steps());
+                c.set_env_steps(n);
+                run.save_config(c)?;
+            }
+            RunConfig::Controller(c) => {
+                println!("budget: {} -> {n} env steps", c.task.dagger.env_steps);
+                c.task.dagger.env_steps = n;
+                run.save_config(c)?;
+            }
+            RunConfig::Perception(c) => {
+                println!("budget: {} -> {n} env steps", c.task.train.env_steps);
+                c.task.train.env_steps = n;
+                run.save_config(c)?;
+            }
+            RunConfig::PlannerStage2(c) => {
+                println!("budget: {} -> {n} planner steps", c.train.env_steps);
+                c.train.env_steps = n;
+                run.save_config(c)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The folder the run starts from (`init`), `None` for a run from scratch.
+    pub fn init(&self) -> Option<&Path> {
+        match self {
+            RunConfig::Task(c) => match &c.task {
+                Task::Planner { dagger, .. } => dagger.init.as_deref(),
+                Task::PlannerMpo { env, .. } => env.init.as_deref(),
+                Task::PointMass { .. } | Task::Sokoban { .. } => None,
+            },
+            RunConfig::Controller(c) => c.task.dagger.init.as_deref(),
+            RunConfig::Perception(_) => None,
+            RunConfig::PlannerStage2(c) => Some(&c.task.env.init),
+        }
+    }
+
+    /// Points the run's `init` at `dir`; an error for a run that cannot start from a model.
+    pub fn set_init(&mut self, dir: PathBuf) -> Result<()> {
+        match self {
+            RunConfig::Task(c) => match &mut c.task {
+                Task::Planner { dagger, .. } => dagger.init = Some(dir),
+                Task::PlannerMpo { env, .. } => env.init = Some(dir),
+                Task::PointMass { .. } | Task::Sokoban { .. } => {
+                    bail!("a point-mass or Sokoban MPO run does not start from a model folder")
+                }
+            },
+            RunConfig::Controller(c) => c.task.dagger.init = Some(dir),
+            RunConfig::Perception(_) => bail!("a perception run does not start from a model folder"),
+            RunConfig::PlannerStage2(c) => c.task.env.init = dir,
+        }
+        Ok(())
+    }
+
+    /// Parses a run configuration of any kind from TOML (`source` names it in errors).
+    pub fn parse(text: &str, source: impl Into<PathBuf>) -> Result<RunConfig> {
         Ok(if ControllerRunConfig::is_controller(text) {
             RunConfig::Controller(ControllerRunConfig::from_toml(text, source)?)
         } else if PerceptionRunConfig::is_perception(text) {
@@ -161,6 +230,25 @@ pub fn run(args: Args) -> Result<()> {
     let stop = StopFlag::new();
     let handler = stop.clone();
     ctrlc::set_handler(move || handler.raise()).context("installing the Ctrl-C handler")?;
+    if let Some(dir) = &args.resume
+        && recipe::is_recipe(dir)
+    {
+        if args.env_steps.is_some() {
+            bail!(
+                "--env-steps changes one run's budget; {} is a recipe (resume the stage's own folder inside it to change that stage)",
+                dir.display()
+            );
+        }
+        return recipe::resume(dir, &stop);
+    }
+    if let Some(name) = &args.recipe {
+        let target = args
+            .target
+            .as_deref()
+            .expect("clap requires a target with --recipe");
+        let recipe = recipe::find(&preset_name(target, Some(name))?)?;
+        return recipe::start(recipe, &args.run_dir, &stop);
+    }
     let (config, run, resume) = match &args.resume {
         Some(dir) => {
             let run = RunDir::open(dir)?;
@@ -169,28 +257,7 @@ pub fn run(args: Args) -> Result<()> {
                 std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
             let mut config = RunConfig::parse(&text, &path)?;
             if let Some(n) = args.env_steps {
-                match &mut config {
-                    RunConfig::Task(c) => {
-                        println!("budget: {} -> {n} env steps", c.env_steps());
-                        c.set_env_steps(n);
-                        run.save_config(c)?;
-                    }
-                    RunConfig::Controller(c) => {
-                        println!("budget: {} -> {n} env steps", c.task.dagger.env_steps);
-                        c.task.dagger.env_steps = n;
-                        run.save_config(c)?;
-                    }
-                    RunConfig::Perception(c) => {
-                        println!("budget: {} -> {n} env steps", c.task.train.env_steps);
-                        c.task.train.env_steps = n;
-                        run.save_config(c)?;
-                    }
-                    RunConfig::PlannerStage2(c) => {
-                        println!("budget: {} -> {n} planner steps", c.train.env_steps);
-                        c.train.env_steps = n;
-                        run.save_config(c)?;
-                    }
-                }
+                config.set_env_steps(n, &run)?;
             }
             (config, run, true)
         }
@@ -203,31 +270,53 @@ pub fn run(args: Args) -> Result<()> {
             (config, RunDir::create(&args.run_dir)?, false)
         }
     };
+    train_one(config, &run, resume, &stop)?;
+    Ok(())
+}
+
+/// What one run reports to a caller that chains runs (a recipe).
+pub struct RunOutcome {
+    /// The run's wall time over all its sessions, seconds (the run's own counter).
+    pub wall_s: f64,
+    /// The run's `model/` folder, where a module run writes its network (`None` for a
+    /// learning-core task without one, such as the point mass).
+    pub model: Option<PathBuf>,
+}
+
+/// Trains (or with `resume` continues) `config` in `run` until its budget or `stop`, printing
+/// what it did.
+pub fn train_one(config: RunConfig, run: &RunDir, resume: bool, stop: &StopFlag) -> Result<RunOutcome> {
     println!("run folder: {}", run.root().display());
     let config = match config {
         RunConfig::Task(c) => c,
         RunConfig::Controller(c) => {
-            let report = train_controller(&c, run.clone(), resume, &stop)?;
+            let report = train_controller(&c, run.clone(), resume, stop)?;
             let k = report.counters;
             let counts = format!(
                 "{} env steps, {} learner steps, {} episodes, {} instructions, {:.1} s of training",
                 k.env_steps, k.learner_steps, k.episodes, k.instructions, k.wall_s
             );
-            print_module_run(&run, &stop, &counts, &report.model, &report.curves);
-            return Ok(());
+            print_module_run(run, stop, &counts, &report.model, &report.curves);
+            return Ok(RunOutcome {
+                wall_s: k.wall_s,
+                model: Some(report.model),
+            });
         }
         RunConfig::Perception(c) => {
-            let report = train_perception(&c, run.clone(), resume, &stop)?;
+            let report = train_perception(&c, run.clone(), resume, stop)?;
             let k = report.counters;
             let counts = format!(
                 "{} env steps, {} learner steps, {} frames, {} episodes, {:.1} s of training",
                 k.env_steps, k.learner_steps, k.frames, k.episodes, k.wall_s
             );
-            print_module_run(&run, &stop, &counts, &report.model, &report.curves);
-            return Ok(());
+            print_module_run(run, stop, &counts, &report.model, &report.curves);
+            return Ok(RunOutcome {
+                wall_s: k.wall_s,
+                model: Some(report.model),
+            });
         }
         RunConfig::PlannerStage2(c) => {
-            let report = train_planner_stage2(&c, run.clone(), resume, &stop)?;
+            let report = train_planner_stage2(&c, run.clone(), resume, stop)?;
             let k = report.counters;
             let counts = format!(
                 "{} planner steps ({} control steps and {} timed-out instructions this session), {} learner steps, {} abstract episodes, {:.1} s of training\n\
@@ -242,11 +331,14 @@ pub fn run(args: Args) -> Result<()> {
                 report.before.solved,
                 report.after.solved
             );
-            print_module_run(&run, &stop, &counts, &report.model, &report.curves);
-            return Ok(());
+            print_module_run(run, stop, &counts, &report.model, &report.curves);
+            return Ok(RunOutcome {
+                wall_s: k.wall_s,
+                model: Some(report.model),
+            });
         }
     };
-    let report = train_task(&config, run.clone(), resume, &stop)?;
+    let report = train_task(&config, run.clone(), resume, stop)?;
     let c = report.counters;
     if stop.is_raised() {
         println!(
@@ -267,7 +359,11 @@ pub fn run(args: Args) -> Result<()> {
         report.after.success_rate
     );
     println!("curves: {}", report.curves.display());
-    Ok(())
+    let model = run.root().join(MODEL_DIR);
+    Ok(RunOutcome {
+        wall_s: c.wall_s,
+        model: model.is_dir().then_some(model),
+    })
 }
 
 /// What a module's run (controller, perception) reports when it ends.
@@ -286,7 +382,6 @@ fn print_module_run(run: &RunDir, stop: &StopFlag, counts: &str, model: &Path, c
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mujoban_learn::task::Task;
 
     #[test]
     fn every_shipped_preset_parses_into_its_task() {
