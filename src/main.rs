@@ -34,8 +34,11 @@ enum Command {
     Episode(cli::episode::Args),
     /// Replay reference traces of the original and report the fidelity of each.
     Fidelity(cli::fidelity::Args),
-    /// Train with MPO from a preset or a config, in a resumable run folder.
+    /// Train a module or a learning task from a preset, a recipe or a config, in a resumable
+    /// run folder.
     Train(cli::train::Args),
+    /// Choose a trained controller's completion threshold on validation seeds.
+    Calibrate(cli::calibrate::Args),
     /// Draw the learning curves of a run folder to PNG.
     Plot(cli::plot::Args),
 }
@@ -55,6 +58,7 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Episode(args)) => cli::episode::run(args),
         Some(Command::Fidelity(args)) => cli::fidelity::run(args),
         Some(Command::Train(args)) => cli::train::run(args),
+        Some(Command::Calibrate(args)) => cli::calibrate::run(args),
         Some(Command::Plot(args)) => cli::plot::run(args),
         None => cli::demo::run(cli.classical),
     }

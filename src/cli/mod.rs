@@ -1,6 +1,7 @@
 //! One module per subcommand, plus the arguments they share.
 
 pub mod args;
+pub mod calibrate;
 pub mod demo;
 pub mod episode;
 pub mod eval;

@@ -4,7 +4,8 @@
 //! pointed there, whatever path the preset names). The recipe's folder holds a manifest,
 //! `recipe.json`, that records the stages done; `mujoban train --resume FOLDER` skips those,
 //! resumes the stage in progress from its latest checkpoint and starts the rest. When the last
-//! stage ends its model is copied to `FOLDER/model`.
+//! stage ends its model is copied to `FOLDER/model`; a controller recipe then chooses that
+//! model's completion threshold on validation seeds (`mujoban calibrate`) and writes it there.
 //!
 //! Layout:
 //!
@@ -13,7 +14,8 @@
 //! FOLDER/1-controller-cpu/      stage 1's run folder (config, metrics, checkpoints, model/)
 //! FOLDER/2-controller-cpu-stage2/
 //! ...
-//! FOLDER/model/                 the last stage's model, once every stage is done
+//! FOLDER/model/                 the last stage's model, once every stage is done (with
+//!                               acting.toml and calibration.md after a calibration)
 //! ```
 
 use anyhow::{Context, Result, bail, ensure};
@@ -21,8 +23,10 @@ use mujoban_learn::run::{CheckpointReader, RunDir, StopFlag};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
+use super::calibrate::calibrate_folder;
 use super::train::{RunConfig, load_config, train_one};
 use super::write_atomic;
+use mujoban_agent::learned_controller::CalibrationConfig;
 
 /// A module's recipe: the presets (names in `train::PRESETS`) that make its shipped weights,
 /// in order.
@@ -32,6 +36,9 @@ pub struct Recipe {
     pub name: &'static str,
     /// The presets, in the order they run.
     pub stages: &'static [&'static str],
+    /// Whether the last stage's model is a controller whose completion threshold is then
+    /// chosen on validation seeds (`mujoban calibrate` with its defaults), written beside it.
+    pub calibrate: bool,
 }
 
 /// The recipes shipped with the program. Each makes the weights shipped under `models/` from
@@ -47,10 +54,12 @@ pub const RECIPES: [Recipe; 2] = [
             "controller-cpu-stage5",
             "controller-cpu-stage6",
         ],
+        calibrate: true,
     },
     Recipe {
         name: "planner-cpu",
         stages: &["planner-cpu", "planner-cpu-dead", "planner-cpu-dead-2"],
+        calibrate: false,
     },
 ];
 
@@ -76,6 +85,12 @@ struct Manifest {
     stages: Vec<String>,
     /// The wall time of each stage done, seconds (its run's counter); as many as stages done.
     done_wall_s: Vec<f64>,
+    /// Whether the model's completion threshold is chosen once the stages are done.
+    #[serde(default)]
+    calibrate: bool,
+    /// Whether that calibration is done.
+    #[serde(default)]
+    calibrated: bool,
 }
 
 impl Manifest {
@@ -103,7 +118,7 @@ pub fn is_recipe(dir: &Path) -> bool {
 /// Starts `recipe` in the new folder `root` (which must not exist or be empty).
 pub fn start(recipe: Recipe, root: &Path, stop: &StopFlag) -> Result<()> {
     let stages: Vec<String> = recipe.stages.iter().map(|s| s.to_string()).collect();
-    start_with(recipe.name, &stages, root, stop, |name| {
+    start_with(recipe.name, &stages, recipe.calibrate, root, stop, |name| {
         load_config(Some(name), None)
     })
 }
@@ -116,6 +131,7 @@ pub fn resume(root: &Path, stop: &StopFlag) -> Result<()> {
 fn start_with(
     name: &str,
     stages: &[String],
+    calibrate: bool,
     root: &Path,
     stop: &StopFlag,
     load: impl Fn(&str) -> Result<RunConfig>,
@@ -149,6 +165,8 @@ fn start_with(
         recipe: name.to_string(),
         stages: stages.to_vec(),
         done_wall_s: Vec::new(),
+        calibrate,
+        calibrated: false,
     }
     .write(root)?;
     run_stages(root, stop, load)
@@ -214,6 +232,21 @@ fn run_stages(root: &Path, stop: &StopFlag, load: impl Fn(&str) -> Result<RunCon
     let last = manifest.stage_dir(root, n - 1).join("model");
     let model = root.join("model");
     copy_folder(&last, &model)?;
+    if manifest.calibrate && !manifest.calibrated {
+        println!(
+            "recipe {}: the completion threshold, on validation seeds (Ctrl-C stops it between thresholds)",
+            manifest.recipe
+        );
+        if !calibrate_folder(&model, &CalibrationConfig::default(), stop)? {
+            println!(
+                "recipe stopped before its calibration ended; continue with `mujoban train --resume {}`",
+                root.display()
+            );
+            return Ok(());
+        }
+        manifest.calibrated = true;
+        manifest.write(root)?;
+    }
     let total: f64 = manifest.done_wall_s.iter().sum();
     println!(
         "recipe {} done: {n} stages, {total:.1} s of training by the runs' counters ({})",
@@ -323,7 +356,7 @@ progress = false
     #[test]
     fn a_recipe_chains_its_stages_and_an_interrupted_one_resumes_to_the_same_model() {
         let root = scratch("whole");
-        start_with("test", &stages(), &root, &StopFlag::new(), load).unwrap();
+        start_with("test", &stages(), false, &root, &StopFlag::new(), load).unwrap();
         let manifest = Manifest::read(&root).unwrap();
         assert_eq!(manifest.done_wall_s.len(), 2, "both stages done");
         let RunConfig::Task(second) = RunConfig::parse(
@@ -360,7 +393,7 @@ progress = false
         let cut = scratch("cut");
         let stop = StopFlag::new();
         stop.raise();
-        start_with("test", &stages(), &cut, &stop, load).unwrap();
+        start_with("test", &stages(), false, &cut, &stop, load).unwrap();
         assert!(
             Manifest::read(&cut).unwrap().done_wall_s.is_empty(),
             "nothing done"
@@ -379,10 +412,10 @@ progress = false
         let root = scratch("refusals");
         std::fs::create_dir_all(&root).unwrap();
         std::fs::write(root.join("something"), "x").unwrap();
-        let e = start_with("test", &stages(), &root, &StopFlag::new(), load).unwrap_err();
+        let e = start_with("test", &stages(), false, &root, &StopFlag::new(), load).unwrap_err();
         assert!(e.to_string().contains("not empty"), "{e}");
         let fresh = scratch("refusals-2");
-        let e = start_with("test", &["b".into()], &fresh, &StopFlag::new(), load).unwrap_err();
+        let e = start_with("test", &["b".into()], false, &fresh, &StopFlag::new(), load).unwrap_err();
         assert!(e.to_string().contains("from scratch"), "{e}");
         assert!(!is_recipe(&fresh), "nothing written");
     }

@@ -1,7 +1,8 @@
 //! The learned controller: its DAgger run and its MPO fine-tuning resume exactly at a segment
 //! boundary and a second stage starts from a model folder's weights, its model folder round-trips, stepping slots
 //! one at a time equals stepping them together, the agent built on it drives the pixel
-//! world through the completion predictor, and it adds noise only to retries after a timeout.
+//! world through the completion predictor, it adds noise only to retries after a timeout, and
+//! its completion threshold is calibrated on validation seeds.
 
 use mujoban_agent::Controller;
 use mujoban_agent::eval::{EvalConfig, evaluate};
@@ -406,4 +407,65 @@ fn a_retry_after_a_timeout_acts_with_noise_and_other_instructions_with_the_mean(
         c.act(&goal, &obs, &mut a);
     }
     assert_eq!(first_action(&mut c), retry, "reset restarts the noise");
+}
+
+#[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
+fn calibration_plays_each_threshold_on_validation_seeds_and_keeps_the_best() {
+    use mujoban_agent::eval::SeedSet;
+    use mujoban_agent::learned_controller::calibrate::best_threshold;
+    use mujoban_agent::learned_controller::{ActingConfig, CalibrationConfig, calibrate};
+    // An untrained network: the plumbing is checked, not skill.
+    let controller = LearnedController::new(ControllerNet::init(tiny_net(), 5).unwrap());
+    let config = CalibrationConfig {
+        thresholds: vec![0.3, 0.9],
+        difficulty: Difficulty::Easy,
+        episodes: 2,
+        time_limit: TimeLimit::from_steps(150).unwrap(),
+        batch: 2,
+    };
+    let c = calibrate(&controller, &config, &|| {}, &|| false)
+        .unwrap()
+        .expect("not stopped");
+    assert_eq!(
+        c.rows.iter().map(|r| r.threshold).collect::<Vec<_>>(),
+        vec![0.3, 0.9]
+    );
+    assert_eq!(Some(c.chosen), best_threshold(&c.rows));
+    // Each row is the evaluation of that threshold on the validation seeds.
+    let mut agent = controller
+        .clone()
+        .with_acting(ActingConfig {
+            completion_threshold: 0.9,
+        })
+        .into_agent(
+            "true/oracle/learned",
+            Box::new(|| Box::new(OraclePlanner::default())),
+        );
+    let eval = EvalConfig {
+        difficulties: vec![Difficulty::Easy],
+        episodes: 2,
+        batch: 2,
+        time_limit: TimeLimit::from_steps(150).unwrap(),
+        seeds: SeedSet::Validation,
+        ..EvalConfig::default()
+    };
+    let report = evaluate(&mut agent, &eval, &|| {}).unwrap();
+    assert_eq!(c.rows[1].instructions, report.difficulties[0].instructions);
+    assert!(c.rows[1].instructions[0] >= 2, "instructions were issued");
+    // Stopped before the first threshold: no result.
+    assert!(
+        calibrate(&controller, &config, &|| {}, &|| true)
+            .unwrap()
+            .is_none()
+    );
+    // A threshold out of range is refused.
+    let bad = CalibrationConfig {
+        thresholds: vec![1.0],
+        ..config
+    };
+    assert!(calibrate(&controller, &bad, &|| {}, &|| false).is_err());
 }

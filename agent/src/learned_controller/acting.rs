@@ -50,7 +50,7 @@ impl ActingConfig {
     }
 
     /// Checks ranges: the threshold is a probability strictly between 0 and 1.
-    fn validate(&self) -> std::result::Result<(), String> {
+    pub(crate) fn validate(&self) -> std::result::Result<(), String> {
         let t = self.completion_threshold;
         if !(t > 0.0 && t < 1.0) {
             return Err(format!(
