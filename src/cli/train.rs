@@ -14,7 +14,7 @@ use super::recipe;
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 18] = [
+pub const PRESETS: [(&str, &str); 19] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
@@ -62,6 +62,10 @@ pub const PRESETS: [(&str, &str); 18] = [
     (
         "controller-cpu-stage6",
         include_str!("../../presets/controller-cpu-stage6.toml"),
+    ),
+    (
+        "controller-cpu-stage7",
+        include_str!("../../presets/controller-cpu-stage7.toml"),
     ),
     (
         "controller-cpu-mpo",
@@ -439,6 +443,22 @@ mod tests {
             Some(Path::new("../runs/planner-dead/model")),
             "it starts from the cpu-dead preset's model folder, where the README's command puts it"
         );
+        let dead3 =
+            task(load_config(Some(&preset_name("planner", Some("cpu-dead-3")).unwrap()), None).unwrap());
+        let Task::Planner {
+            net: dead3_net,
+            dagger: dead3_dagger,
+        } = &dead3.task
+        else {
+            panic!("the third dead-head run is a DAgger task");
+        };
+        assert_eq!(dead3_net, with_dead, "it continues the same network");
+        assert_eq!(
+            dead3_dagger.init.as_deref(),
+            Some(Path::new("../runs/planner-dead-2/model")),
+            "it starts from the cpu-dead-2 preset's model folder"
+        );
+        assert_ne!(dead3_dagger.seed, dead2_dagger.seed, "other training levels");
         assert_eq!(net, with_dead, "the fine-tuning keeps that network's shape");
         assert_eq!(
             env.init.as_deref(),
@@ -494,6 +514,7 @@ mod tests {
             ("cpu-stage4", "../runs/controller-3/model"),
             ("cpu-stage5", "../runs/controller-4/model"),
             ("cpu-stage6", "../runs/controller-5/model"),
+            ("cpu-stage7", "../runs/controller-6/model"),
             ("cpu-mpo", "../runs/controller-4/model"),
         ] {
             let c = stage(name);
@@ -524,8 +545,14 @@ mod tests {
         );
         assert!(
             stage("cpu-stage6").task.dagger.completion_head_only
+                && stage("cpu-stage7").task.dagger.completion_head_only
                 && !stage("cpu-stage5").task.dagger.completion_head_only,
-            "stage 6 retrains the completion head alone"
+            "stages 6 and 7 retrain the completion head alone"
+        );
+        assert_eq!(
+            stage("cpu-stage7").task.dagger.teacher_share(0),
+            0.0,
+            "the student executes every instruction"
         );
         assert_eq!(
             mpo.task.dagger.teacher_share(0),
