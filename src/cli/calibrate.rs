@@ -4,6 +4,7 @@
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+use mujoban_agent::learned_controller::calibrate::DEFAULT_THRESHOLDS;
 use mujoban_agent::learned_controller::{CalibrationConfig, LearnedController, calibrate};
 use mujoban_learn::run::StopFlag;
 use mujoban_levels::Difficulty;
@@ -19,7 +20,7 @@ pub struct Args {
     /// replaced.
     dir: PathBuf,
     /// Comma-separated candidate thresholds, each strictly between 0 and 1.
-    #[arg(long, value_delimiter = ',', default_value = "0.5,0.72,0.85")]
+    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_THRESHOLDS)]
     thresholds: Vec<f32>,
     /// Validation episodes per threshold.
     #[arg(long, default_value_t = 64)]

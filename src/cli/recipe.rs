@@ -53,12 +53,18 @@ pub const RECIPES: [Recipe; 2] = [
             "controller-cpu-stage4",
             "controller-cpu-stage5",
             "controller-cpu-stage6",
+            "controller-cpu-stage7",
         ],
         calibrate: true,
     },
     Recipe {
         name: "planner-cpu",
-        stages: &["planner-cpu", "planner-cpu-dead", "planner-cpu-dead-2"],
+        stages: &[
+            "planner-cpu",
+            "planner-cpu-dead",
+            "planner-cpu-dead-2",
+            "planner-cpu-dead-3",
+        ],
         calibrate: false,
     },
 ];

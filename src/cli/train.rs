@@ -428,42 +428,25 @@ mod tests {
             },
             "the dead head's run continues the clone's network"
         );
-        let dead2 =
-            task(load_config(Some(&preset_name("planner", Some("cpu-dead-2")).unwrap()), None).unwrap());
-        let Task::Planner {
-            net: dead2_net,
-            dagger: dead2_dagger,
-        } = &dead2.task
-        else {
-            panic!("the second dead-head run is a DAgger task");
+        // The further DAgger runs: each continues the dead head's network from the model
+        // folder the run before writes, where the README's commands put it.
+        let further = |preset: &str, init: &str| {
+            let c = task(load_config(Some(&preset_name("planner", Some(preset)).unwrap()), None).unwrap());
+            let Task::Planner { net, dagger } = c.task else {
+                panic!("{preset} is a DAgger task");
+            };
+            assert_eq!(&net, with_dead, "{preset} continues the dead head's network");
+            assert_eq!(dagger.init.as_deref(), Some(Path::new(init)), "{preset}'s init");
+            dagger
         };
-        assert_eq!(dead2_net, with_dead, "it continues the dead head's network");
-        assert_eq!(
-            dead2_dagger.init.as_deref(),
-            Some(Path::new("../runs/planner-dead/model")),
-            "it starts from the cpu-dead preset's model folder, where the README's command puts it"
-        );
-        let dead3 =
-            task(load_config(Some(&preset_name("planner", Some("cpu-dead-3")).unwrap()), None).unwrap());
-        let Task::Planner {
-            net: dead3_net,
-            dagger: dead3_dagger,
-        } = &dead3.task
-        else {
-            panic!("the third dead-head run is a DAgger task");
-        };
-        assert_eq!(dead3_net, with_dead, "it continues the same network");
-        assert_eq!(
-            dead3_dagger.init.as_deref(),
-            Some(Path::new("../runs/planner-dead-2/model")),
-            "it starts from the cpu-dead-2 preset's model folder"
-        );
+        let dead2_dagger = further("cpu-dead-2", "../runs/planner-dead/model");
+        let dead3_dagger = further("cpu-dead-3", "../runs/planner-dead-2/model");
         assert_ne!(dead3_dagger.seed, dead2_dagger.seed, "other training levels");
         assert_eq!(net, with_dead, "the fine-tuning keeps that network's shape");
         assert_eq!(
             env.init.as_deref(),
-            Some(Path::new("../runs/planner-dead-2/model")),
-            "it starts from the cpu-dead-2 preset's model folder, where the README's command puts it"
+            Some(Path::new("../runs/planner-dead-3/model")),
+            "it starts from the cpu-dead-3 preset's model folder, where the README's command puts it"
         );
         assert!(mpo.train.learner.policy_delay > 0, "the critic learns first");
         let RunConfig::PlannerStage2(stage2) =

@@ -14,8 +14,8 @@ use mujoban_sim::TimeLimit;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// The thresholds tried by default: the prior 0.5 and the two tried for the shipped weights.
-pub const DEFAULT_THRESHOLDS: [f32; 3] = [0.5, 0.72, 0.85];
+/// The thresholds tried by default: the prior 0.5 and those tried for the shipped weights.
+pub const DEFAULT_THRESHOLDS: [f32; 7] = [0.5, 0.72, 0.85, 0.93, 0.95, 0.97, 0.99];
 
 /// What a calibration plays.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
