@@ -483,10 +483,11 @@ pub struct InstructionRates {
     pub recall: f64,
 }
 
-impl DifficultyReport {
-    /// The instruction-level rates (1 where nothing was counted).
-    pub fn instruction_rates(&self) -> InstructionRates {
-        let [_, completed, timed_out, premature, missed] = self.instructions.map(|v| v as f64);
+impl InstructionRates {
+    /// The rates of instruction counts issued, completed, timed out, premature, missed (1
+    /// where nothing was counted).
+    pub fn from_counts(instructions: [u64; 5]) -> InstructionRates {
+        let [_, completed, timed_out, premature, missed] = instructions.map(|v| v as f64);
         let true_completions = completed - premature;
         let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 1.0 };
         InstructionRates {
@@ -494,6 +495,13 @@ impl DifficultyReport {
             precision: ratio(true_completions, completed),
             recall: ratio(true_completions, true_completions + missed),
         }
+    }
+}
+
+impl DifficultyReport {
+    /// The instruction-level rates (1 where nothing was counted).
+    pub fn instruction_rates(&self) -> InstructionRates {
+        InstructionRates::from_counts(self.instructions)
     }
 }
 

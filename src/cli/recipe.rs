@@ -19,7 +19,8 @@
 //! ```
 
 use anyhow::{Context, Result, bail, ensure};
-use mujoban_learn::run::{CheckpointReader, RunDir, StopFlag};
+use mujoban_learn::run::{CheckpointReader, NET_FILE, RunDir, StopFlag, has_weights};
+use mujoban_learn::task::MODEL_DIR;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -199,17 +200,14 @@ fn run_stages(root: &Path, stop: &StopFlag, load: impl Fn(&str) -> Result<RunCon
         );
         let outcome = if resumable {
             let run = started.expect("resumable implies a run folder");
-            let path = run.config_toml();
-            let text =
-                std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-            train_one(RunConfig::parse(&text, &path)?, &run, true, stop)?
+            train_one(RunConfig::saved(&run)?, &run, true, stop)?
         } else {
             if dir.exists() {
                 std::fs::remove_dir_all(&dir).with_context(|| format!("clearing {}", dir.display()))?;
             }
             let mut config = load(stage)?;
             if i > 0 {
-                let from = manifest.stage_dir(root, i - 1).join("model");
+                let from = manifest.stage_dir(root, i - 1).join(MODEL_DIR);
                 println!("  from {}", from.display());
                 config.set_init(from)?;
             }
@@ -227,7 +225,7 @@ fn run_stages(root: &Path, stop: &StopFlag, load: impl Fn(&str) -> Result<RunCon
             .model
             .with_context(|| format!("stage {} ({stage}) wrote no model folder", i + 1))?;
         ensure!(
-            model.join("net.toml").is_file(),
+            model.join(NET_FILE).is_file() && has_weights(&model),
             "stage {} ({stage}) ended without a model in {}",
             i + 1,
             model.display()
@@ -235,8 +233,8 @@ fn run_stages(root: &Path, stop: &StopFlag, load: impl Fn(&str) -> Result<RunCon
         manifest.done_wall_s.push(outcome.wall_s);
         manifest.write(root)?;
     }
-    let last = manifest.stage_dir(root, n - 1).join("model");
-    let model = root.join("model");
+    let last = manifest.stage_dir(root, n - 1).join(MODEL_DIR);
+    let model = root.join(MODEL_DIR);
     copy_folder(&last, &model)?;
     if manifest.calibrate && !manifest.calibrated {
         println!(

@@ -201,6 +201,13 @@ impl RunConfig {
         Ok(())
     }
 
+    /// The configuration saved in `run` (its `config.toml`).
+    pub fn saved(run: &RunDir) -> Result<RunConfig> {
+        let path = run.config_toml();
+        let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+        RunConfig::parse(&text, &path)
+    }
+
     /// Parses a run configuration of any kind from TOML (`source` names it in errors).
     pub fn parse(text: &str, source: impl Into<PathBuf>) -> Result<RunConfig> {
         Ok(if ControllerRunConfig::is_controller(text) {
@@ -256,10 +263,7 @@ pub fn run(args: Args) -> Result<()> {
     let (config, run, resume) = match &args.resume {
         Some(dir) => {
             let run = RunDir::open(dir)?;
-            let path = run.config_toml();
-            let text =
-                std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-            let mut config = RunConfig::parse(&text, &path)?;
+            let mut config = RunConfig::saved(&run)?;
             if let Some(n) = args.env_steps {
                 config.set_env_steps(n, &run)?;
             }

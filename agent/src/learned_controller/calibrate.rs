@@ -7,7 +7,7 @@
 use super::acting::{ACTING_FILE, ActingConfig};
 use super::controller::LearnedController;
 use crate::error::{Error, Result};
-use crate::eval::{DifficultyReport, EvalConfig, InstructionRates, SeedSet, evaluate};
+use crate::eval::{EvalConfig, InstructionRates, SeedSet, evaluate};
 use crate::oracle::OraclePlanner;
 use mujoban_levels::Difficulty;
 use mujoban_sim::TimeLimit;
@@ -59,18 +59,7 @@ pub struct CalibrationRow {
 
 impl CalibrationRow {
     fn rates(&self) -> InstructionRates {
-        DifficultyReport {
-            difficulty: None,
-            episodes: 0,
-            success_rate: self.solved,
-            reward_mean: 0.0,
-            reward_std: 0.0,
-            steps_mean: 0.0,
-            steps_solved_mean: 0.0,
-            failures: Vec::new(),
-            instructions: self.instructions,
-        }
-        .instruction_rates()
+        InstructionRates::from_counts(self.instructions)
     }
 }
 
