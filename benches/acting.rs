@@ -16,7 +16,7 @@ use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
 use mujoban_agent::learned_controller::{ControllerNet, ControllerNetConfig, LearnedController};
 use mujoban_agent::models::module_dir;
-use mujoban_agent::perception::{Perception, PerceptionNet, PerceptionNetConfig};
+use mujoban_agent::perception::{Decode, Perception, PerceptionNet, PerceptionNetConfig};
 use mujoban_agent::{Agent, LearnedPlanner, OraclePlanner, classical_agent};
 use mujoban_learn::nn::input::images;
 use mujoban_learn::nn::{CoreState, GaussianHeadConfig, ResNetConfig, ResNetLstmConfig};
@@ -157,7 +157,8 @@ fn oracle_learned_controller(c: &mut Criterion) {
 }
 
 /// The all-learned agent (`learned/learned/learned`): perception (the `cpu` preset's shape,
-/// untrained weights: the cost does not depend on them) in front of the shipped learned
+/// untrained weights: the cost does not depend on them; read by the consistent rule, as the
+/// shipped `acting.toml` says) in front of the shipped learned
 /// planner and the learned controller, on 64x64 egocentric pixels.
 fn all_learned(c: &mut Criterion) {
     let planner = LearnedPlanner::load(&module_dir("planner")).expect("the shipped planner");
@@ -168,7 +169,7 @@ fn all_learned(c: &mut Criterion) {
             "learned/learned/learned",
             Box::new(move || Box::new(planner.clone())),
         )
-        .with_perception(Perception::new(perception));
+        .with_perception(Perception::new(perception, Decode::Consistent));
     let mut env = pixel_env(InstructionConfig {
         completion: CompletionSource::External,
         ..InstructionConfig::default()

@@ -2,16 +2,18 @@
 //! instruction greedily from the slot's abstract state (true or estimated), by one of the
 //! [`Greedy`] rules (`Safe` unless told otherwise). The network is feed-forward, so
 //! replanning on a new state is just the next call; the only memory is the set of positions
-//! the episode has met, which `Greedy::Fresh` and `Greedy::Safe` read.
+//! the episode has met, which `Greedy::Fresh` and `Greedy::Safe` read, and the moves that
+//! timed out ([`Planner::failed`]), which every rule but `Greedy::Any` avoids from the
+//! position they failed in while another move exists.
 
 use crate::error::{Error, Result};
 use crate::planner::Planner;
 use mujoban_learn::planner::PlannerNet;
-use mujoban_learn::planner::net::{Greedy, argmax as choose_any, choose};
+use mujoban_learn::planner::net::{Greedy, argmax as choose_any, choose_avoiding};
 use mujoban_levels::State;
 use mujoban_sim::ObsView;
 use mujoban_sim::instruction::Instruction;
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -22,6 +24,10 @@ pub struct LearnedPlanner {
     greedy: Greedy,
     /// The positions planned from since the last reset.
     seen: HashSet<State>,
+    /// The last position planned from and the move chosen there.
+    last: Option<(State, Instruction)>,
+    /// Per position, the moves that timed out from it since the last reset.
+    failed: HashMap<State, Vec<Instruction>>,
 }
 
 impl LearnedPlanner {
@@ -50,6 +56,8 @@ impl LearnedPlanner {
             net: Arc::new(net),
             greedy: Greedy::default(),
             seen: HashSet::new(),
+            last: None,
+            failed: HashMap::new(),
         })
     }
 
@@ -62,6 +70,17 @@ impl LearnedPlanner {
 impl Planner for LearnedPlanner {
     fn reset(&mut self) {
         self.seen.clear();
+        self.last = None;
+        self.failed.clear();
+    }
+
+    fn failed(&mut self) {
+        if let Some((state, action)) = self.last.take() {
+            let moves = self.failed.entry(state).or_default();
+            if !moves.contains(&action) {
+                moves.push(action);
+            }
+        }
     }
 
     fn plan(&mut self, obs: &ObsView) -> Instruction {
@@ -72,10 +91,24 @@ impl Planner for LearnedPlanner {
         match obs.abstract_view().decode() {
             Some((grid, state)) => {
                 self.seen.insert(state);
-                choose(&logits, dead.as_deref(), &grid, &state, self.greedy, &self.seen)
+                let avoid = self.failed.get(&state).map_or(&[][..], Vec::as_slice);
+                let action = choose_avoiding(
+                    &logits,
+                    dead.as_deref(),
+                    &grid,
+                    &state,
+                    self.greedy,
+                    &self.seen,
+                    avoid,
+                );
+                self.last = Some((state, action));
+                action
             }
             // Not a readable position (e.g. a perception estimate with two players).
-            None => choose_any(&logits),
+            None => {
+                self.last = None;
+                choose_any(&logits)
+            }
         }
     }
 }

@@ -48,5 +48,7 @@ pub use modular::ModularAgent;
 pub use oracle::OraclePlanner;
 pub use planner::Planner;
 pub use random::RandomAgent;
-pub use registry::{AgentSpec, ControllerKind, PerceptionKind, PlannerKind, build_agent, build_agent_with};
+pub use registry::{
+    AgentOptions, AgentSpec, ControllerKind, PerceptionKind, PlannerKind, build_agent, build_agent_with,
+};
 pub use scripted::{ScriptedConfig, ScriptedController};

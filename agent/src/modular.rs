@@ -21,6 +21,8 @@ struct SlotModules {
     controller: Box<dyn Controller>,
     unsolvable: bool,
     plan: Option<Instruction>,
+    /// The slot's timed-out instructions this episode, as last counted.
+    timed_out: u32,
 }
 
 /// Planner + controller, per slot.
@@ -32,6 +34,7 @@ pub struct ModularAgent {
     needs: Needs,
     completion: CompletionSource,
     perception: Option<Perception>,
+    failure_feedback: bool,
 }
 
 impl ModularAgent {
@@ -49,6 +52,7 @@ impl ModularAgent {
             needs: Needs::default(),
             completion: CompletionSource::Privileged,
             perception: None,
+            failure_feedback: true,
         }
     }
 
@@ -74,6 +78,13 @@ impl ModularAgent {
         self
     }
 
+    /// Whether, with learned perception, the planner is told when its instruction timed out
+    /// ([`Planner::failed`]; default true). With the true state it never is.
+    pub fn with_failure_feedback(mut self, on: bool) -> ModularAgent {
+        self.failure_feedback = on;
+        self
+    }
+
     fn ensure_slots(&mut self, n: usize) {
         while self.slots.len() < n {
             self.slots.push(SlotModules {
@@ -81,6 +92,7 @@ impl ModularAgent {
                 controller: (self.make_controller)(),
                 unsolvable: false,
                 plan: None,
+                timed_out: 0,
             });
         }
         self.slots.truncate(n);
@@ -115,12 +127,25 @@ impl Agent for ModularAgent {
             report_completions(controllers, batch, instructions, view);
         }
         // Plan for pending slots (in parallel: the solver is the expensive part).
+        // With an estimated state, a move that timed out is evidence that the estimate is
+        // wrong there: the planner is told, so it can try another move (see
+        // `Planner::failed`). With the true state a timeout is the controller's failure and the
+        // planner is not told.
+        let tell_failures = self.failure_feedback && self.perception.is_some();
         let pending: &Instructions = instructions;
         self.slots.par_iter_mut().enumerate().for_each(|(i, s)| {
+            let timed_out = pending.stats(i).timed_out;
             if batch.is_first(i) {
                 s.planner.reset();
                 s.controller.reset();
                 s.unsolvable = false;
+                s.timed_out = timed_out;
+            }
+            if timed_out > s.timed_out {
+                s.timed_out = timed_out;
+                if tell_failures {
+                    s.planner.failed();
+                }
             }
             s.plan = None;
             if pending.is_pending(i) && !batch.is_last(i) {

@@ -1,12 +1,13 @@
 //! Learned perception (AGENT.md section 4): the network ([`net`]: ResNet features, the
 //! geometry-aware attention frame processor, a ConvLSTM belief over the 10x10 map, per-cell
-//! heads), its supervised run on frames generated on the fly ([`trainer`], settings in
+//! heads), the rules that read its logits into a state ([`decode`]), its supervised run on frames generated on the fly ([`trainer`], settings in
 //! [`config`], the run in [`task`]) and the deployable batch module [`Perception`] that
 //! replaces the true abstract state in a modular agent; [`accuracy`] measures it on
 //! evaluation seeds.
 
 pub mod accuracy;
 pub mod config;
+pub mod decode;
 pub mod geometry;
 pub mod module;
 pub mod net;
@@ -15,7 +16,8 @@ pub mod trainer;
 
 pub use accuracy::{AccuracyReport, ViewSplit, perception_accuracy};
 pub use config::PerceptionTrainConfig;
-pub use module::Perception;
+pub use decode::Decode;
+pub use module::{Perception, PerceptionActing};
 pub use net::{PerceptionNet, PerceptionNetConfig};
 pub use task::{PerceptionReport, PerceptionRunConfig, train_perception};
 pub use trainer::{AccuracyCounts, PerceptionCounters, PerceptionTrainer};

@@ -13,4 +13,7 @@ pub trait Planner: Send {
     fn stuck(&self) -> bool {
         false
     }
+    /// The last instruction planned timed out in the physical world. A planner may avoid
+    /// that move from that position later in the episode (default: ignored).
+    fn failed(&mut self) {}
 }

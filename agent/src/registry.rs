@@ -149,15 +149,34 @@ impl FromStr for ControllerKind {
     }
 }
 
-/// Builds the agent `spec` names, its learned planner (if any) reading its action by the
-/// default rule ([`Greedy::Safe`]). A learned module that has no trained weights yet is
-/// [`Error::NotTrained`], naming the command that trains it.
-pub fn build_agent(spec: AgentSpec) -> Result<Box<dyn Agent>> {
-    build_agent_with(spec, Greedy::default())
+/// How a built agent's learned modules act, beyond which modules it has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AgentOptions {
+    /// How a learned planner reads its action (default [`Greedy::Safe`]).
+    pub planner_greedy: Greedy,
+    /// With learned perception, whether the planner is told that an instruction timed out,
+    /// so that it avoids that move from that estimated position for the rest of the episode
+    /// (default true; [`ModularAgent::with_failure_feedback`]).
+    pub failure_feedback: bool,
 }
 
-/// [`build_agent`] with the learned planner reading its action by `planner_greedy`.
-pub fn build_agent_with(spec: AgentSpec, planner_greedy: Greedy) -> Result<Box<dyn Agent>> {
+impl Default for AgentOptions {
+    fn default() -> Self {
+        AgentOptions {
+            planner_greedy: Greedy::default(),
+            failure_feedback: true,
+        }
+    }
+}
+
+/// Builds the agent `spec` names with the default [`AgentOptions`]. A learned module that has
+/// no trained weights yet is [`Error::NotTrained`], naming the command that trains it.
+pub fn build_agent(spec: AgentSpec) -> Result<Box<dyn Agent>> {
+    build_agent_with(spec, AgentOptions::default())
+}
+
+/// [`build_agent`] with `options`.
+pub fn build_agent_with(spec: AgentSpec, options: AgentOptions) -> Result<Box<dyn Agent>> {
     if spec == AgentSpec::CLASSICAL {
         return Ok(Box::new(classical_agent()));
     }
@@ -168,7 +187,7 @@ pub fn build_agent_with(spec: AgentSpec, planner_greedy: Greedy) -> Result<Box<d
     let make_planner: Factory<dyn Planner> = match spec.planner {
         PlannerKind::Oracle => Box::new(|| Box::new(OraclePlanner::default())),
         PlannerKind::Learned => {
-            let planner = LearnedPlanner::load(&module_dir("planner"))?.with_greedy(planner_greedy);
+            let planner = LearnedPlanner::load(&module_dir("planner"))?.with_greedy(options.planner_greedy);
             Box::new(move || Box::new(planner.clone()))
         }
     };
@@ -184,7 +203,9 @@ pub fn build_agent_with(spec: AgentSpec, planner_greedy: Greedy) -> Result<Box<d
         }
     };
     Ok(Box::new(match perception {
-        Some(p) => agent.with_perception(p),
+        Some(p) => agent
+            .with_perception(p)
+            .with_failure_feedback(options.failure_feedback),
         None => agent,
     }))
 }

@@ -46,9 +46,29 @@ impl VecEnv {
                 reason: "must be at least 1",
             });
         }
-        let envs = (0..num_envs)
-            .map(|_| Env::new(config.clone()))
-            .collect::<Result<Vec<_>>>()?;
+        VecEnv::from_configs(vec![config; num_envs])
+    }
+
+    /// One environment per config, slot `i` playing `configs[i]` (e.g. a mix of level
+    /// sources). The configs must agree on the walker, so that every slot takes the same
+    /// action components.
+    pub fn from_configs(configs: Vec<EnvConfig>) -> Result<VecEnv> {
+        if configs.is_empty() {
+            return Err(Error::InvalidConfig {
+                field: "num_envs",
+                value: "0".into(),
+                reason: "must be at least 1",
+            });
+        }
+        if configs.iter().any(|c| c.walker != configs[0].walker) {
+            return Err(Error::InvalidConfig {
+                field: "walker",
+                value: format!("{:?}", configs.iter().map(|c| c.walker).collect::<Vec<_>>()),
+                reason: "every slot of a batch must have the same walker",
+            });
+        }
+        let num_envs = configs.len();
+        let envs = configs.into_iter().map(Env::new).collect::<Result<Vec<_>>>()?;
         Ok(VecEnv {
             action_dim: envs[0].action_dim(),
             envs,

@@ -1,7 +1,9 @@
 //! Arguments shared by several subcommands, parsed into library values in one place.
 
 use anyhow::{Context, Result};
-use mujoban_agent::{Agent, AgentSpec, ControllerKind, PerceptionKind, PlannerKind, build_agent_with};
+use mujoban_agent::{
+    Agent, AgentOptions, AgentSpec, ControllerKind, PerceptionKind, PlannerKind, build_agent_with,
+};
 use mujoban_learn::planner::Greedy;
 use mujoban_levels::BOXOBAN_DIR_VAR;
 use mujoban_sim::{EnvConfig, TimeLimit};
@@ -30,6 +32,11 @@ pub struct AgentArgs {
     /// moves something) or `any` (the raw argmax).
     #[arg(long, default_value = "safe")]
     planner_greedy: GreedyArg,
+    /// With learned perception, do not tell the planner when an instruction timed out (by
+    /// default it then avoids that move from that estimated position for the rest of the
+    /// episode).
+    #[arg(long)]
+    no_failure_feedback: bool,
 }
 
 /// A learned planner's decoding rule on the command line (`mujoban_learn::planner::Greedy`).
@@ -76,7 +83,11 @@ impl AgentArgs {
     /// Builds the agent.
     pub fn build(&self) -> Result<Box<dyn Agent>> {
         let spec = self.spec()?;
-        build_agent_with(spec, self.planner_greedy.into()).with_context(|| format!("building agent {spec}"))
+        let options = AgentOptions {
+            planner_greedy: self.planner_greedy.into(),
+            failure_feedback: !self.no_failure_feedback,
+        };
+        build_agent_with(spec, options).with_context(|| format!("building agent {spec}"))
     }
 }
 

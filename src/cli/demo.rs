@@ -13,8 +13,8 @@ use std::path::Path;
 use std::time::Instant;
 
 /// The all-learned agent's demo level: difficulty and seed (a training-side seed, bit 63
-/// clear). Chosen as one the shipped weights solve: of easy seeds 0 to 11 they solve 0 to 6
-/// and 10 (README; RESULTS.md has the agent's rates on evaluation seeds).
+/// clear). Chosen as one the shipped weights solve (README; RESULTS.md has the agent's rates
+/// on evaluation seeds).
 const LEARNED_LEVEL: (Difficulty, u64) = (Difficulty::Easy, 1);
 /// The classical agent's demo level.
 const CLASSICAL_LEVEL: (Difficulty, u64) = (Difficulty::Medium, 3);

@@ -5,7 +5,7 @@ use super::write_atomic;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use mujoban_agent::models::module_dir;
-use mujoban_agent::perception::{Perception, perception_accuracy};
+use mujoban_agent::perception::{Decode, Perception, perception_accuracy};
 use mujoban_levels::Difficulty;
 use std::path::PathBuf;
 
@@ -27,6 +27,10 @@ pub struct Args {
     /// Slots of the batched environment.
     #[arg(long, default_value_t = 16)]
     batch: usize,
+    /// How the logits are read: `independent` or `consistent` (default: the model folder's
+    /// `acting.toml`, else `independent`).
+    #[arg(long)]
+    decode: Option<Decode>,
     /// Where to write `accuracy.json` and `accuracy.md`.
     #[arg(long, default_value = "out/perception")]
     out: PathBuf,
@@ -36,13 +40,15 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     let dir = args.model.clone().unwrap_or_else(|| module_dir("perception"));
     // `Perception::load` names the training command when the folder has no weights.
-    let net = Perception::load(&dir)?.net().clone();
+    let perception = Perception::load(&dir)?;
+    let decode = args.decode.unwrap_or(perception.decode());
     let bar = ProgressBar::new((args.episodes * args.difficulty.len()) as u64);
     bar.set_style(ProgressStyle::with_template(
         "{bar:40} {pos}/{len} episodes, {elapsed} elapsed, eta {eta}",
     )?);
     let report = perception_accuracy(
-        &net,
+        perception.net(),
+        decode,
         &args.difficulty,
         args.episodes,
         args.steps,

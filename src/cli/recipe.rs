@@ -44,7 +44,7 @@ pub struct Recipe {
 
 /// The recipes shipped with the program. Each makes the weights shipped under `models/` from
 /// scratch (the models' cards give the figures of the runs that made them).
-pub const RECIPES: [Recipe; 2] = [
+pub const RECIPES: [Recipe; 3] = [
     Recipe {
         name: "controller-cpu",
         stages: &[
@@ -66,6 +66,11 @@ pub const RECIPES: [Recipe; 2] = [
             "planner-cpu-dead-2",
             "planner-cpu-dead-3",
         ],
+        calibrate: false,
+    },
+    Recipe {
+        name: "perception-cpu",
+        stages: &["perception-cpu", "perception-cpu-stage2"],
         calibrate: false,
     },
 ];

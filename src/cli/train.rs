@@ -14,7 +14,7 @@ use super::recipe;
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 19] = [
+pub const PRESETS: [(&str, &str); 20] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
@@ -78,6 +78,10 @@ pub const PRESETS: [(&str, &str); 19] = [
     (
         "perception-cpu",
         include_str!("../../presets/perception-cpu.toml"),
+    ),
+    (
+        "perception-cpu-stage2",
+        include_str!("../../presets/perception-cpu-stage2.toml"),
     ),
 ];
 
@@ -179,7 +183,7 @@ impl RunConfig {
                 Task::PointMass { .. } | Task::Sokoban { .. } => None,
             },
             RunConfig::Controller(c) => c.task.dagger.init.as_deref(),
-            RunConfig::Perception(_) => None,
+            RunConfig::Perception(c) => c.task.train.init.as_deref(),
             RunConfig::PlannerStage2(c) => Some(&c.task.env.init),
         }
     }
@@ -195,7 +199,7 @@ impl RunConfig {
                 }
             },
             RunConfig::Controller(c) => c.task.dagger.init = Some(dir),
-            RunConfig::Perception(_) => bail!("a perception run does not start from a model folder"),
+            RunConfig::Perception(c) => c.task.train.init = Some(dir),
             RunConfig::PlannerStage2(c) => c.task.env.init = dir,
         }
         Ok(())

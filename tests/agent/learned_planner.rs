@@ -11,19 +11,26 @@ use mujoban_levels::{Difficulty, generate};
 use mujoban_sim::{EnvConfig, LevelSource, VecEnv};
 use std::collections::HashSet;
 
-#[test]
-fn learned_planner_sees_the_world_as_the_abstract_game_does() {
-    // An untrained network: what is compared is the input path, not skill.
+/// A small untrained planner network of seed `seed`, saved to a scratch model folder, and
+/// the learned planner loaded from it reading its action by `Greedy::Legal`.
+fn untrained(name: &str, seed: u64) -> (PlannerNet, LearnedPlanner) {
     let shape = DrcConfig {
         encoder: vec![8],
         hidden: 8,
         fc: 16,
         ..DrcConfig::new(1, 1)
     };
-    let net = PlannerNet::init(shape, 1).unwrap();
-    let dir = std::env::temp_dir().join(format!("mujoban-planner-model-{}", std::process::id()));
+    let net = PlannerNet::init(shape, seed).unwrap();
+    let dir = crate::scratch(&format!("planner-{name}"));
     net.save(&dir).unwrap();
-    let mut planner = LearnedPlanner::load(&dir).unwrap().with_greedy(Greedy::Legal);
+    let planner = LearnedPlanner::load(&dir).unwrap().with_greedy(Greedy::Legal);
+    (net, planner)
+}
+
+#[test]
+fn learned_planner_sees_the_world_as_the_abstract_game_does() {
+    // An untrained network: what is compared is the input path, not skill.
+    let (net, mut planner) = untrained("model", 1);
     for (difficulty, seed) in [
         (Difficulty::Easy, 3),
         (Difficulty::Medium, 4),
@@ -57,4 +64,35 @@ fn learned_planner_sees_the_world_as_the_abstract_game_does() {
         );
         assert_eq!(planner.plan(&view), want, "difficulty {difficulty}");
     }
+}
+
+/// A move reported failed (`Planner::failed`) is not chosen again from the same position
+/// while another move exists, and `reset` forgets it.
+#[test]
+fn a_failed_move_is_avoided_from_the_same_position_until_reset() {
+    let (_, mut planner) = untrained("failed", 2);
+    let open = "##########\n#        #\n#        #\n#        #\n#   @ $. #\n#        #\n#        #\n#        #\n#        #\n##########\n";
+    let mut env = VecEnv::new(
+        EnvConfig {
+            level: LevelSource::Inline { text: open.into() },
+            ..EnvConfig::default()
+        },
+        1,
+    )
+    .unwrap();
+    let batch = env.reset(3).unwrap();
+    let view = batch.slot(0);
+    planner.reset();
+    let first = planner.plan(&view);
+    planner.failed();
+    let second = planner.plan(&view);
+    assert_ne!(
+        second, first,
+        "the failed move is skipped while others move the walker"
+    );
+    planner.failed();
+    let third = planner.plan(&view);
+    assert!(third != first && third != second, "both failed moves are skipped");
+    planner.reset();
+    assert_eq!(planner.plan(&view), first, "reset forgets the failures");
 }

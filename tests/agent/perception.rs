@@ -5,7 +5,7 @@
 use mujoban_agent::eval::{EvalConfig, evaluate};
 use mujoban_agent::perception::net::{CELLS, IMAGE_BYTES};
 use mujoban_agent::perception::{
-    Perception, PerceptionNet, PerceptionNetConfig, PerceptionTrainConfig, PerceptionTrainer,
+    Decode, Perception, PerceptionNet, PerceptionNetConfig, PerceptionTrainConfig, PerceptionTrainer,
 };
 use mujoban_agent::{ModularAgent, Planner, ScriptedController};
 use mujoban_learn::run::{RunDir, StopFlag};
@@ -52,7 +52,8 @@ fn fingerprint(net: &PerceptionNet) -> Vec<u8> {
     for _ in 0..3 {
         let mut est = vec![0u8; b * CELLS * CHANNELS];
         let mut refs: Vec<&mut Vec<f32>> = states.iter_mut().collect();
-        net.step(&images, &poses, &mut refs, &mut est).unwrap();
+        net.step(&images, &poses, &mut refs, Decode::Independent, &mut est)
+            .unwrap();
         all.extend(est);
     }
     all.extend(states.iter().flatten().map(|x| (x * 1e4) as i32 as u8));
@@ -121,7 +122,17 @@ fn model_folder_round_trips_and_one_slot_at_a_time_equals_all_together() {
         fingerprint(&PerceptionNet::init(tiny_net(), 4).unwrap()),
         fingerprint(&net)
     );
-    assert!(Perception::load(&dir).is_ok());
+    assert_eq!(
+        Perception::load(&dir).unwrap().decode(),
+        Decode::Independent,
+        "no acting.toml"
+    );
+    std::fs::write(dir.join("acting.toml"), "decode = \"consistent\"\n").unwrap();
+    assert_eq!(
+        Perception::load(&dir).unwrap().decode(),
+        Decode::Consistent,
+        "the folder's rule"
+    );
 
     let b = 3;
     let images: Vec<u8> = (0..b * IMAGE_BYTES).map(|i| (i * 11 % 256) as u8).collect();
@@ -132,7 +143,8 @@ fn model_folder_round_trips_and_one_slot_at_a_time_equals_all_together() {
     for _ in 0..2 {
         let mut est = vec![0u8; b * per];
         let mut refs: Vec<&mut Vec<f32>> = together.iter_mut().collect();
-        net.step(&images, &poses, &mut refs, &mut est).unwrap();
+        net.step(&images, &poses, &mut refs, Decode::Consistent, &mut est)
+            .unwrap();
         est_together.push(est);
     }
     for i in 0..b {
@@ -143,6 +155,7 @@ fn model_folder_round_trips_and_one_slot_at_a_time_equals_all_together() {
                 &images[i * IMAGE_BYTES..(i + 1) * IMAGE_BYTES],
                 &poses[i..i + 1],
                 &mut [&mut alone],
+                Decode::Consistent,
                 &mut est,
             )
             .unwrap();
@@ -161,6 +174,7 @@ fn model_folder_round_trips_and_one_slot_at_a_time_equals_all_together() {
             &images[..IMAGE_BYTES],
             &poses,
             &mut [&mut net.initial_state()],
+            Decode::Independent,
             &mut est
         )
         .is_err()
@@ -221,7 +235,7 @@ fn an_agent_with_perception_plans_on_the_estimate_not_the_true_state() {
         "without perception the planner sees the true state"
     );
     let net = PerceptionNet::init(tiny_net(), 5).unwrap();
-    let estimated = shown(Some(Perception::new(net)));
+    let estimated = shown(Some(Perception::new(net, Decode::Independent)));
     assert!(!estimated.is_empty());
     // An untrained network's estimate is not the level: the state shown at the start differs
     // (what follows differs too: the goals come from the estimate).
@@ -240,7 +254,16 @@ fn accuracy_measures_each_episode_once_at_step_100_or_its_end() {
     use mujoban_agent::perception::perception_accuracy;
     let net = PerceptionNet::init(tiny_net(), 6).unwrap();
     // 3 episodes on 2 slots: one slot runs out of episodes and replays one unrecorded.
-    let report = perception_accuracy(&net, &[Difficulty::Easy, Difficulty::Hard], 3, 130, 2, &|| {}).unwrap();
+    let report = perception_accuracy(
+        &net,
+        Decode::Independent,
+        &[Difficulty::Easy, Difficulty::Hard],
+        3,
+        130,
+        2,
+        &|| {},
+    )
+    .unwrap();
     for d in &report.difficulties {
         assert_eq!(d.at_step.frames, 3, "{d:?}");
         assert!(d.ended_early <= 3);

@@ -101,3 +101,47 @@ fn slots_match_single_envs_and_next_seeds_are_honoured() {
     );
     assert_ne!(vec.envs()[0].episode_seed(), Some(99));
 }
+
+/// `from_configs` gives each slot its own config (here its own level source), slot `i`
+/// playing what a `VecEnv` of `configs[i]` alone plays in that slot; configs that disagree
+/// on the walker are refused.
+#[test]
+fn slots_of_mixed_configs_play_their_own_levels() {
+    use mujoban_sim::{EnvConfig, LevelSource, WalkerKind};
+    let generated = |difficulty| EnvConfig {
+        level: LevelSource::Generated { difficulty },
+        ..EnvConfig::default()
+    };
+    let configs = vec![
+        generated(mujoban_levels::Difficulty::Easy),
+        generated(mujoban_levels::Difficulty::Hard),
+        scenario(PUSH, true, 0.0),
+    ];
+    let mut mixed = VecEnv::from_configs(configs.clone()).unwrap();
+    mixed.reset(5).unwrap();
+    for (i, config) in configs.into_iter().enumerate() {
+        let mut alone = VecEnv::new(config, 3).unwrap();
+        alone.reset(5).unwrap();
+        let (a, b) = (mixed.batch().slot(i), alone.batch().slot(i));
+        assert_eq!(a.abstract_state, b.abstract_state, "slot {i}");
+        assert_eq!(a.pose, b.pose, "slot {i}");
+    }
+    let boxes = |i: usize| mixed.batch().num_boxes[i];
+    assert_eq!(
+        (boxes(0), boxes(1), boxes(2)),
+        (1, 4, 1),
+        "easy has 1 box, hard 4, PUSH 1"
+    );
+    let jumping = EnvConfig {
+        walker: WalkerKind::JumpingBall,
+        ..EnvConfig::default()
+    };
+    assert!(matches!(
+        VecEnv::from_configs(vec![EnvConfig::default(), jumping]),
+        Err(Error::InvalidConfig { field: "walker", .. })
+    ));
+    assert!(matches!(
+        VecEnv::from_configs(Vec::new()),
+        Err(Error::InvalidConfig { .. })
+    ));
+}

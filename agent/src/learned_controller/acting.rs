@@ -4,11 +4,9 @@
 //! evaluation seeds), so `net.toml` stays the network's shape alone.
 
 use crate::error::{Error, Result};
+pub use crate::models::ACTING_FILE;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-
-/// The file in a controller model folder that holds its [`ActingConfig`].
-pub const ACTING_FILE: &str = "acting.toml";
 
 /// The completion predictor's threshold when a model folder does not set one: the probability
 /// at which "complete" becomes the more likely reading.
@@ -35,17 +33,10 @@ impl ActingConfig {
     /// The settings of the model folder `dir`: its `acting.toml`, or the defaults where the
     /// folder has none.
     pub fn load(dir: &Path) -> Result<ActingConfig> {
-        let path = dir.join(ACTING_FILE);
-        let text = match std::fs::read_to_string(&path) {
-            Ok(text) => text,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(ActingConfig::default()),
-            Err(e) => return Err(Error::Model(format!("{}: {e}", path.display()))),
-        };
-        let config: ActingConfig =
-            toml::from_str(&text).map_err(|e| Error::Model(format!("{}: {e}", path.display())))?;
+        let config: ActingConfig = crate::models::load_acting(dir)?;
         config
             .validate()
-            .map_err(|reason| Error::Model(format!("{}: {reason}", path.display())))?;
+            .map_err(|reason| Error::Model(format!("{}: {reason}", dir.join(ACTING_FILE).display())))?;
         Ok(config)
     }
 

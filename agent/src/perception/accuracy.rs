@@ -6,6 +6,7 @@
 //! split by whether they were ever in the camera's field of view on a frame perception read
 //! (occlusion aside): what was never in view can only be inferred, not seen.
 
+use super::decode::Decode;
 use super::geometry::cells_in_view;
 use super::module::Perception;
 use super::net::{CELLS, PerceptionNet};
@@ -94,6 +95,8 @@ impl ViewSplit {
 pub struct AccuracyReport {
     /// Per difficulty, in the order asked.
     pub difficulties: Vec<DifficultyAccuracy>,
+    /// The rule that read the logits.
+    pub decode: Decode,
     /// Episode limit, control steps.
     pub time_limit: u32,
     /// Wall-clock seconds.
@@ -102,9 +105,11 @@ pub struct AccuracyReport {
 
 /// Plays `episodes` evaluation episodes (bit 63 seeds, as `mujoban eval`) of each difficulty
 /// with the classical agent, each at most `time_limit` control steps, on `batch` slots, and
-/// measures `net`'s estimates; `progress` is called after each episode.
+/// measures `net`'s estimates read by `decode`; `progress` is called after each episode.
+#[allow(clippy::too_many_arguments)]
 pub fn perception_accuracy(
     net: &PerceptionNet,
+    decode: Decode,
     difficulties: &[Difficulty],
     episodes: usize,
     time_limit: u32,
@@ -133,7 +138,7 @@ pub fn perception_accuracy(
         let seeds: Vec<u64> = (0..episodes)
             .map(|i| eval_seed(&eval, Some(difficulty), i))
             .collect();
-        let mut perception = Perception::new(net.clone());
+        let mut perception = Perception::new(net.clone(), decode);
         let mut result = DifficultyAccuracy {
             difficulty,
             episodes,
@@ -207,6 +212,7 @@ pub fn perception_accuracy(
     }
     Ok(AccuracyReport {
         difficulties: out,
+        decode,
         time_limit,
         wall_seconds: t0.elapsed().as_secs_f64(),
     })
@@ -230,8 +236,8 @@ impl AccuracyReport {
         };
         let header = "| difficulty | frames | walls (per cell) | targets (per cell) | boxes (per cell) | walker's cell | whole state exact |\n|---|---|---|---|---|---|---|\n";
         let mut s = format!(
-            "Perception on evaluation seeds, the classical agent driving; episodes of at most {} control steps; {:.1} s wall. {CELLS} cells x {CHANNELS} layers per state.\n\n",
-            self.time_limit, self.wall_seconds
+            "Perception on evaluation seeds, the classical agent driving, logits read by the `{}` rule; episodes of at most {} control steps; {:.1} s wall. {CELLS} cells x {CHANNELS} layers per state.\n\n",
+            self.decode, self.time_limit, self.wall_seconds
         );
         s.push_str(&format!(
             "At control step {MEASURE_STEP} of each episode (at its last step if it ended sooner):\n\n{header}"

@@ -1,7 +1,9 @@
 //! Settings of perception's supervised run (the `[task.train]` table of a perception preset).
 
 use crate::error::{Error, Result};
+use mujoban_levels::Difficulty;
 use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
 
 /// Settings of perception's training run; every field has a default.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -12,6 +14,9 @@ pub struct PerceptionTrainConfig {
     pub seed: u64,
     /// Worlds played at once, the learner's batch (default 8).
     pub envs: usize,
+    /// The generated levels' difficulties: world `i` plays `difficulties[i % len]` (default
+    /// `["Hard"]`, difficulty 5 only).
+    pub difficulties: Vec<Difficulty>,
     /// Env steps of the run, summed over slots (default 1,000,000).
     pub env_steps: u64,
     /// Frames per slot in one learner step: truncated back-propagation through time, the
@@ -43,6 +48,11 @@ pub struct PerceptionTrainConfig {
     pub keep_checkpoints: usize,
     /// Show a progress bar (default true).
     pub progress: bool,
+    /// A model folder (`net.toml` + `weights.bpk`, e.g. an earlier run's `model/`) whose
+    /// weights start the run instead of a fresh initialisation; its `net.toml` must equal the
+    /// run's `[task.net]` (default none). The optimiser and the counters start fresh: this
+    /// continues training a network, not a run (that is `--resume`).
+    pub init: Option<PathBuf>,
 }
 
 impl Default for PerceptionTrainConfig {
@@ -50,6 +60,7 @@ impl Default for PerceptionTrainConfig {
         PerceptionTrainConfig {
             seed: 1,
             envs: 8,
+            difficulties: vec![Difficulty::Hard],
             env_steps: 1_000_000,
             chunk: 16,
             lr: 1e-3,
@@ -62,6 +73,7 @@ impl Default for PerceptionTrainConfig {
             segment_steps: 40_960,
             keep_checkpoints: 2,
             progress: true,
+            init: None,
         }
     }
 }
@@ -72,6 +84,9 @@ impl PerceptionTrainConfig {
         let bad = |what: &str| Err(Error::Config(format!("perception train: {what}")));
         if self.envs == 0 || self.chunk == 0 {
             return bad("envs and chunk must be positive");
+        }
+        if self.difficulties.is_empty() {
+            return bad("difficulties must name at least one difficulty");
         }
         if !(0.0..=1.0).contains(&self.solver_share) {
             return bad("solver_share must be in [0, 1]");
@@ -96,6 +111,11 @@ impl PerceptionTrainConfig {
     pub fn env_steps_per_learner_step(&self, frame_skip: u32) -> u64 {
         self.envs as u64 * frame_skip as u64 * self.chunk as u64
     }
+
+    /// The difficulty world `slot` plays.
+    pub fn difficulty(&self, slot: usize) -> Difficulty {
+        self.difficulties[slot % self.difficulties.len()]
+    }
 }
 
 #[cfg(test)]
@@ -107,12 +127,32 @@ mod tests {
         let c = PerceptionTrainConfig::default();
         c.validate().unwrap();
         assert_eq!(c.env_steps_per_learner_step(4), 8 * 4 * 16);
+        assert_eq!(
+            (c.difficulty(0), c.difficulty(7)),
+            (Difficulty::Hard, Difficulty::Hard)
+        );
         let err = PerceptionTrainConfig {
             solver_share: 1.5,
-            ..c
+            ..c.clone()
         }
         .validate()
         .unwrap_err();
         assert!(err.to_string().contains("solver_share"), "{err}");
+        let err = PerceptionTrainConfig {
+            difficulties: Vec::new(),
+            ..c
+        }
+        .validate()
+        .unwrap_err();
+        assert!(err.to_string().contains("difficulties"), "{err}");
+    }
+
+    #[test]
+    fn worlds_cycle_through_the_difficulties() {
+        let c: PerceptionTrainConfig =
+            toml::from_str(r#"difficulties = ["Easy", "Medium", "Hard", "Hard"]"#).unwrap();
+        let got: Vec<Difficulty> = (0..8).map(|i| c.difficulty(i)).collect();
+        use Difficulty::{Easy, Hard, Medium};
+        assert_eq!(got, [Easy, Medium, Hard, Hard, Easy, Medium, Hard, Hard]);
     }
 }

@@ -1,12 +1,32 @@
 //! Perception as a modular agent's first stage: one belief per slot over a shared network,
 //! updated in one batched forward pass for the slots due a frame, its current estimate read
 //! by the planner (and the instruction layer's goals) in place of the true abstract state.
+//! How the logits are read into that estimate is the model folder's choice
+//! ([`PerceptionActing`], its `acting.toml`).
 
+use super::decode::Decode;
 use super::net::{CELLS, IMAGE_BYTES, PerceptionNet};
 use crate::error::{Error, Result};
 use mujoban_levels::CHANNELS;
 use mujoban_sim::Batch;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
+
+/// How a perception model folder's network is read; every field has a default.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PerceptionActing {
+    /// The rule that turns logits into the estimate (default [`Decode::Independent`]).
+    pub decode: Decode,
+}
+
+impl PerceptionActing {
+    /// The settings of the model folder `dir`: its `acting.toml`, or the defaults where the
+    /// folder has none.
+    pub fn load(dir: &Path) -> Result<PerceptionActing> {
+        crate::models::load_acting(dir)
+    }
+}
 
 struct SlotBelief {
     state: Vec<f32>,
@@ -19,20 +39,24 @@ struct SlotBelief {
 /// Learned perception for a batch of slots.
 pub struct Perception {
     net: PerceptionNet,
+    decode: Decode,
     slots: Vec<SlotBelief>,
 }
 
 impl Perception {
-    /// Perception with `net` (no slots yet: they appear with the first batch).
-    pub fn new(net: PerceptionNet) -> Perception {
+    /// Perception with `net`, read by `decode` (no slots yet: they appear with the first
+    /// batch).
+    pub fn new(net: PerceptionNet, decode: Decode) -> Perception {
         Perception {
             net,
+            decode,
             slots: Vec::new(),
         }
     }
 
-    /// Loads the model folder `dir` (see [`PerceptionNet::load`]); a folder without weights
-    /// is [`Error::NotTrained`] naming the command that trains it.
+    /// Loads the model folder `dir` (see [`PerceptionNet::load`]) with the decode rule of
+    /// its `acting.toml` ([`PerceptionActing`]); a folder without weights is
+    /// [`Error::NotTrained`] naming the command that trains it.
     pub fn load(dir: &Path) -> Result<Perception> {
         if !mujoban_learn::run::has_weights(dir) {
             return Err(Error::NotTrained {
@@ -40,7 +64,8 @@ impl Perception {
                 command: "mujoban train perception --preset cpu",
             });
         }
-        Ok(Perception::new(PerceptionNet::load(dir)?))
+        let acting = PerceptionActing::load(dir)?;
+        Ok(Perception::new(PerceptionNet::load(dir)?, acting.decode))
     }
 
     /// Advances every slot's belief by `batch`: a slot starting an episode forgets the last
@@ -91,7 +116,8 @@ impl Perception {
             .map(|&i| std::mem::take(&mut self.slots[i].state))
             .collect();
         let mut refs: Vec<&mut Vec<f32>> = states.iter_mut().collect();
-        self.net.step(&images, &poses, &mut refs, &mut estimates)?;
+        self.net
+            .step(&images, &poses, &mut refs, self.decode, &mut estimates)?;
         let per = CELLS * CHANNELS;
         for (k, (&i, state)) in due.iter().zip(states).enumerate() {
             let s = &mut self.slots[i];
@@ -106,6 +132,11 @@ impl Perception {
         &self.net
     }
 
+    /// The rule that reads the network's logits.
+    pub fn decode(&self) -> Decode {
+        self.decode
+    }
+
     /// Whether the last [`Perception::observe`] read a frame of slot `slot`.
     pub fn read_frame(&self, slot: usize) -> bool {
         self.slots.get(slot).is_some_and(|s| s.read)
@@ -115,5 +146,25 @@ impl Perception {
     /// `None` before a batch with that slot has been observed.
     pub fn estimate(&self, slot: usize) -> Option<&[u8]> {
         self.slots.get(slot).map(|s| s.estimate.as_slice())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::ACTING_FILE;
+
+    #[test]
+    fn acting_reads_the_decode_rule_defaults_without_a_file_and_names_a_bad_one() {
+        let dir = std::env::temp_dir().join(format!("mujoban-perception-acting-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        assert_eq!(PerceptionActing::load(&dir).unwrap().decode, Decode::Independent);
+        std::fs::write(dir.join(ACTING_FILE), "decode = \"consistent\"\n").unwrap();
+        assert_eq!(PerceptionActing::load(&dir).unwrap().decode, Decode::Consistent);
+        std::fs::write(dir.join(ACTING_FILE), "decode = \"greedy\"\n").unwrap();
+        let err = PerceptionActing::load(&dir).unwrap_err().to_string();
+        assert!(err.contains(ACTING_FILE) && err.contains("greedy"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -12,6 +12,7 @@
 //! [`PerceptionModel`] is the burn module (training); [`PerceptionNet`] the deployable one
 //! (inference device, model folder `net.toml` + `weights.bpk`, per-slot belief state).
 
+use super::decode::Decode;
 use super::geometry::{CELL_FEATURES, CellGeometry, IN_VIEW, TENT, cell_geometry};
 use crate::error::{Error, Result};
 use burn::module::Module;
@@ -401,28 +402,6 @@ pub(crate) fn slot_states(state: PerceptionState) -> Vec<Vec<f32>> {
         .collect()
 }
 
-/// Turns logits `[B, CHANNELS, 10, 10]` (flattened) into abstract states, `[B, 10, 10,
-/// CHANNELS]` bytes as `levels` encodes them: a wall, target or box where its logit is
-/// positive, the player on the cell of the largest player logit.
-pub fn decode_logits(logits: &[f32], out: &mut [u8]) {
-    use mujoban_levels::Channel;
-    let per = CHANNELS * CELLS;
-    for (l, o) in logits.chunks(per).zip(out.chunks_mut(per)) {
-        o.fill(0);
-        for ch in [Channel::Wall, Channel::Target, Channel::Box] {
-            let k = ch.index();
-            for cell in 0..CELLS {
-                o[cell * CHANNELS + k] = (l[k * CELLS + cell] > 0.0) as u8;
-            }
-        }
-        let p = Channel::Player.index();
-        let best = (0..CELLS)
-            .max_by(|&a, &b| l[p * CELLS + a].total_cmp(&l[p * CELLS + b]))
-            .unwrap_or(0);
-        o[best * CHANNELS + p] = 1;
-    }
-}
-
 /// A perception network on a plain (inference) device.
 #[derive(Clone, Debug)]
 pub struct PerceptionNet {
@@ -460,13 +439,14 @@ impl PerceptionNet {
     }
 
     /// One step for `states.len()` slots: `images_u8` `[B, 64, 64, 3]` bytes and `poses`;
-    /// each slot's state is advanced in place and its estimate written to `estimates`
-    /// (`[B, 10, 10, CHANNELS]` bytes).
+    /// each slot's state is advanced in place and its estimate, read from the logits by
+    /// `decode`, written to `estimates` (`[B, 10, 10, CHANNELS]` bytes).
     pub fn step(
         &self,
         images_u8: &[u8],
         poses: &[[f32; 3]],
         states: &mut [&mut Vec<f32>],
+        decode: Decode,
         estimates: &mut [u8],
     ) -> Result<()> {
         let b = states.len();
@@ -486,7 +466,7 @@ impl PerceptionNet {
         let geometry = self.config.geometry(poses, images_u8, &self.device);
         let (logits, next) = self.model.step(x, geometry, state);
         let l = logits.into_data().try_to_vec::<f32>().expect("float logits");
-        decode_logits(&l, estimates);
+        decode.apply(&l, estimates);
         for (s, n) in states.iter_mut().zip(slot_states(next)) {
             **s = n;
         }
@@ -514,7 +494,6 @@ impl PerceptionNet {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mujoban_levels::Channel;
 
     #[test]
     fn every_parameter_gets_a_gradient_through_two_belief_steps() {
@@ -601,30 +580,5 @@ mod tests {
             }
         }
         assert!(kept > 0 && moved > 0, "{kept} kept, {moved} moved");
-    }
-
-    #[test]
-    fn logits_decode_to_positive_layers_and_one_player_cell() {
-        let mut logits = vec![-1.0f32; 2 * CHANNELS * CELLS];
-        let at = |b: usize, ch: Channel, cell: usize| (b * CHANNELS + ch.index()) * CELLS + cell;
-        logits[at(0, Channel::Wall, 3)] = 0.5;
-        logits[at(0, Channel::Box, 40)] = 2.0;
-        logits[at(0, Channel::Player, 17)] = -0.2;
-        logits[at(1, Channel::Target, 99)] = 0.1;
-        logits[at(1, Channel::Player, 5)] = 3.0;
-        logits[at(1, Channel::Player, 6)] = 2.0;
-        let mut out = vec![9u8; 2 * CELLS * CHANNELS];
-        decode_logits(&logits, &mut out);
-        let has = |b: usize, ch: Channel, cell: usize| out[(b * CELLS + cell) * CHANNELS + ch.index()] == 1;
-        let count = |b: usize| {
-            out[b * CELLS * CHANNELS..(b + 1) * CELLS * CHANNELS]
-                .iter()
-                .filter(|&&x| x == 1)
-                .count()
-        };
-        assert!(has(0, Channel::Wall, 3) && has(0, Channel::Box, 40) && has(0, Channel::Player, 17));
-        assert_eq!(count(0), 3, "nothing else is set, whatever was in the buffer");
-        assert!(has(1, Channel::Target, 99) && has(1, Channel::Player, 5) && !has(1, Channel::Player, 6));
-        assert_eq!(count(1), 2);
     }
 }

@@ -1,6 +1,6 @@
 //! Perception's supervised run: frames with their true abstract states, generated on the fly.
 //!
-//! Worlds of hard levels run under the instruction layer, driven by the scripted controller
+//! Worlds of generated levels (hard unless `difficulties` says otherwise) run under the instruction layer, driven by the scripted controller
 //! (plus Gaussian noise on its actions) on instructions from the oracle solver or uniform over
 //! the five. Every `frame_skip` control steps (a setting of the network) each slot contributes one frame (64x64 egocentric
 //! RGB, pose, true abstract state). After `chunk` frames per slot the learner unrolls the
@@ -20,10 +20,11 @@
 //! uninterrupted one.
 
 use super::config::PerceptionTrainConfig;
+use super::decode::Decode;
 use super::geometry::IN_VIEW;
 use super::net::{
     CELLS, IMAGE_BYTES, IMAGE_SIZE, PerceptionModel, PerceptionNet, PerceptionNetConfig, PerceptionState,
-    decode_logits, init_model,
+    init_model,
 };
 use crate::controller::Controller;
 use crate::error::{Error, Result};
@@ -41,7 +42,7 @@ use mujoban_learn::run::{CheckpointWriter, LineMark, Metric, MetricsLine, RunDir
 use mujoban_levels::{Action, CHANNELS, Channel};
 use mujoban_render::{PixelConfig, PixelVecEnv};
 use mujoban_sim::instruction::{CompletionSource, InstructionConfig, InstructionEnv};
-use mujoban_sim::{BatchEnv, EnvConfig, VecEnv};
+use mujoban_sim::{BatchEnv, EnvConfig, LevelSource, VecEnv};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
@@ -169,8 +170,20 @@ impl PerceptionTrainer {
         net_config.validate()?;
         let log = RunLog::start(run, config.env_steps, config.progress)?;
         let device = Device::flex().autodiff();
-        let model = init_model(&net_config, &device, config.seed)?;
-        let vec = VecEnv::new(EnvConfig::default(), config.envs)?;
+        let mut model = init_model(&net_config, &device, config.seed)?;
+        if let Some(dir) = &config.init {
+            mujoban_learn::run::ensure_shape(dir, &net_config, "train.init")?;
+            model = mujoban_learn::run::load_weights(dir, model)?;
+        }
+        let configs = (0..config.envs)
+            .map(|i| EnvConfig {
+                level: LevelSource::Generated {
+                    difficulty: config.difficulty(i),
+                },
+                ..EnvConfig::default()
+            })
+            .collect();
+        let vec = VecEnv::from_configs(configs)?;
         let pixels = PixelVecEnv::new(vec, &PixelConfig::default())?;
         if pixels.batch().egocentric_bytes() != IMAGE_BYTES {
             return Err(Error::Config(format!(
@@ -462,7 +475,7 @@ impl PerceptionTrainer {
             });
             // Accuracy on scored frames, before learning from them.
             let values = l.into_data().try_to_vec::<f32>().expect("float logits");
-            decode_logits(&values, &mut estimates);
+            Decode::Independent.apply(&values, &mut estimates);
             for i in 0..b {
                 if chunk.scored[k * b + i] {
                     let per = CELLS * CHANNELS;

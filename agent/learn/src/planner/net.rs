@@ -131,13 +131,29 @@ pub fn choose(
     greedy: Greedy,
     seen: &HashSet<State>,
 ) -> Action {
+    choose_avoiding(logits, dead, grid, state, greedy, seen, &[])
+}
+
+/// As [`choose`], but the moves in `avoid` (e.g. moves that already failed from `state` in
+/// the physical world) are skipped while another move changes the position; if every such
+/// move is in `avoid`, the choice is [`choose`]'s. [`Greedy::Any`] ignores `avoid`.
+pub fn choose_avoiding(
+    logits: &[f32],
+    dead: Option<&[f32]>,
+    grid: &Grid,
+    state: &State,
+    greedy: Greedy,
+    seen: &HashSet<State>,
+    avoid: &[Action],
+) -> Action {
     if greedy == Greedy::Any {
         return argmax(logits);
     }
     let remembers = matches!(greedy, Greedy::Fresh | Greedy::Safe);
     let avoids_dead = greedy == Greedy::Safe;
-    // Each moving action's rank: (not called dead, new, logit), compared in that order.
-    let mut best: Option<(bool, bool, Action)> = None;
+    // Each moving action's rank: (not avoided, not called dead, new, logit), compared in
+    // that order.
+    let mut best: Option<(bool, bool, bool, Action)> = None;
     for action in Action::ALL {
         let mut next = *state;
         if matches!(
@@ -148,17 +164,18 @@ pub fn choose(
         }
         let safe = !(avoids_dead && dead.is_some_and(|d| d[action.index()] > 0.0));
         let new = remembers && !seen.contains(&next);
-        let better = best.is_none_or(|(s, n, b)| {
-            (safe, new)
-                .cmp(&(s, n))
+        let free = !avoid.contains(&action);
+        let better = best.is_none_or(|(f, s, n, b)| {
+            (free, safe, new)
+                .cmp(&(f, s, n))
                 .then(logits[action.index()].total_cmp(&logits[b.index()]))
                 .is_gt()
         });
         if better {
-            best = Some((safe, new, action));
+            best = Some((free, safe, new, action));
         }
     }
-    best.map_or(Action::Stay, |(_, _, a)| a)
+    best.map_or(Action::Stay, |(_, _, _, a)| a)
 }
 
 /// The action of the largest logit (the first on ties).
@@ -194,6 +211,53 @@ mod tests {
             choose(&logits, None, walled.grid(), walled.state(), Greedy::Legal, &none),
             Action::East,
             "north, south and west are walls"
+        );
+    }
+
+    #[test]
+    fn avoided_moves_are_skipped_while_another_move_exists() {
+        let level: Level = "#######\n#@ $ .#\n#######\n".parse().unwrap();
+        let (g, s) = (level.grid(), level.state());
+        let none = HashSet::new();
+        // Only East moves; West, North and South are walls.
+        let logits = [0.0, 3.0, 0.0, 1.0, 0.0];
+        for greedy in [Greedy::Legal, Greedy::Fresh, Greedy::Safe] {
+            assert_eq!(
+                choose_avoiding(&logits, None, g, s, greedy, &none, &[]),
+                Action::East
+            );
+            assert_eq!(
+                choose_avoiding(&logits, None, g, s, greedy, &none, &[Action::East]),
+                Action::East,
+                "nothing else moves"
+            );
+        }
+        let open: Level = "#######\n#     #\n#  @  #\n# $.  #\n#######\n".parse().unwrap();
+        let (g, s) = (open.grid(), open.state());
+        let logits = [1.0, 3.0, 0.0, 2.0, 5.0];
+        let avoid = [Action::East];
+        assert_eq!(
+            choose_avoiding(&logits, None, g, s, Greedy::Fresh, &none, &avoid),
+            Action::West
+        );
+        assert_eq!(
+            choose_avoiding(&logits, None, g, s, Greedy::Any, &none, &avoid),
+            Action::Stay,
+            "the raw policy ignores the list"
+        );
+        // An avoided move loses even to a move the dead head calls dead.
+        let dead = [-1.0, -1.0, -1.0, 1.0, -1.0];
+        assert_eq!(
+            choose_avoiding(
+                &logits,
+                Some(&dead),
+                g,
+                s,
+                Greedy::Safe,
+                &none,
+                &[Action::East, Action::North, Action::South]
+            ),
+            Action::West
         );
     }
 
