@@ -2,12 +2,14 @@
 //! the instruction layer says a slot is pending (its instruction completed, timed out, or the
 //! episode started), the controller turns the slot's goal into torques. Planning and control
 //! run in parallel over slots (rayon); issuing goes through the layer's [`Instructions`],
-//! the one implementation of completion and timeout.
+//! the one implementation of completion and timeout. An agent may start each episode by
+//! looking around ([`LookAround`]; again after each timed-out instruction if it says so): it
+//! turns on the spot and plans nothing for those steps.
 
 use crate::agent::{Agent, Needs};
 use crate::controller::Controller;
 use crate::error::Result;
-use crate::perception::Perception;
+use crate::perception::{LookAround, Perception};
 use crate::planner::Planner;
 use mujoban_sim::instruction::{CompletionSource, Instruction, Instructions};
 use mujoban_sim::{Batch, ObsView};
@@ -23,6 +25,10 @@ struct SlotModules {
     plan: Option<Instruction>,
     /// The slot's timed-out instructions this episode, as last counted.
     timed_out: u32,
+    /// Control steps of looking around still to come.
+    look_left: u32,
+    /// Whether this step is spent looking around.
+    looking: bool,
 }
 
 /// Planner + controller, per slot.
@@ -35,6 +41,7 @@ pub struct ModularAgent {
     completion: CompletionSource,
     perception: Option<Perception>,
     failure_feedback: bool,
+    look_around: LookAround,
 }
 
 impl ModularAgent {
@@ -53,6 +60,7 @@ impl ModularAgent {
             completion: CompletionSource::Privileged,
             perception: None,
             failure_feedback: true,
+            look_around: LookAround::NONE,
         }
     }
 
@@ -71,8 +79,9 @@ impl ModularAgent {
 
     /// Puts learned perception in front of the planner: every module (planner, instruction
     /// goals, controller) then reads its estimate instead of the true abstract state. It reads
-    /// egocentric pixels.
+    /// egocentric pixels. The agent takes perception's [`Perception::look_around`].
     pub fn with_perception(mut self, perception: Perception) -> ModularAgent {
+        self.look_around = perception.look_around();
         self.perception = Some(perception);
         self.needs.egocentric = true;
         self
@@ -85,6 +94,14 @@ impl ModularAgent {
         self
     }
 
+    /// Starts every episode (and, if it says so, follows every timed-out instruction) by
+    /// turning on the spot for `look_around` (no planning, no controller meanwhile); replaces
+    /// what perception asked for.
+    pub fn with_look_around(mut self, look_around: LookAround) -> ModularAgent {
+        self.look_around = look_around;
+        self
+    }
+
     fn ensure_slots(&mut self, n: usize) {
         while self.slots.len() < n {
             self.slots.push(SlotModules {
@@ -93,6 +110,8 @@ impl ModularAgent {
                 unsolvable: false,
                 plan: None,
                 timed_out: 0,
+                look_left: 0,
+                looking: false,
             });
         }
         self.slots.truncate(n);
@@ -133,6 +152,7 @@ impl Agent for ModularAgent {
         // planner is not told.
         let tell_failures = self.failure_feedback && self.perception.is_some();
         let pending: &Instructions = instructions;
+        let look_around = self.look_around;
         self.slots.par_iter_mut().enumerate().for_each(|(i, s)| {
             let timed_out = pending.stats(i).timed_out;
             if batch.is_first(i) {
@@ -140,15 +160,21 @@ impl Agent for ModularAgent {
                 s.controller.reset();
                 s.unsolvable = false;
                 s.timed_out = timed_out;
+                s.look_left = look_around.steps;
             }
             if timed_out > s.timed_out {
                 s.timed_out = timed_out;
                 if tell_failures {
                     s.planner.failed();
                 }
+                if look_around.after_timeout {
+                    s.look_left = look_around.steps;
+                }
             }
+            s.looking = s.look_left > 0 && !batch.is_last(i);
+            s.look_left = s.look_left.saturating_sub(1);
             s.plan = None;
-            if pending.is_pending(i) && !batch.is_last(i) {
+            if pending.is_pending(i) && !batch.is_last(i) && !s.looking {
                 s.plan = Some(s.planner.plan(&view(i)));
                 s.unsolvable |= s.planner.stuck();
             }
@@ -164,6 +190,7 @@ impl Agent for ModularAgent {
             .zip(actions.par_chunks_mut(a.max(1)))
             .enumerate()
             .for_each(|(i, (s, action))| match issued.goal(i) {
+                _ if s.looking => LookAround::action(action),
                 Some(goal) if !batch.is_last(i) => {
                     let obs = view(i);
                     if s.plan.is_some() {

@@ -11,7 +11,7 @@ use crate::models::module_dir;
 use crate::modular::Factory;
 use crate::modular::ModularAgent;
 use crate::oracle::OraclePlanner;
-use crate::perception::Perception;
+use crate::perception::{LookAround, Perception};
 use crate::planner::Planner;
 use crate::scripted::ScriptedController;
 use mujoban_learn::planner::Greedy;
@@ -158,6 +158,12 @@ pub struct AgentOptions {
     /// so that it avoids that move from that estimated position for the rest of the episode
     /// (default true; [`ModularAgent::with_failure_feedback`]).
     pub failure_feedback: bool,
+    /// With learned perception, how many control steps each episode starts by turning on the
+    /// spot (default `None`: what perception's `acting.toml` says; [`LookAround::steps`]).
+    pub look_around_steps: Option<u32>,
+    /// With learned perception, whether the agent looks around again after each timed-out
+    /// instruction (default `None`: perception's `acting.toml`; [`LookAround::after_timeout`]).
+    pub look_after_timeout: Option<bool>,
 }
 
 impl Default for AgentOptions {
@@ -165,6 +171,8 @@ impl Default for AgentOptions {
         AgentOptions {
             planner_greedy: Greedy::default(),
             failure_feedback: true,
+            look_around_steps: None,
+            look_after_timeout: None,
         }
     }
 }
@@ -203,9 +211,17 @@ pub fn build_agent_with(spec: AgentSpec, options: AgentOptions) -> Result<Box<dy
         }
     };
     Ok(Box::new(match perception {
-        Some(p) => agent
-            .with_perception(p)
-            .with_failure_feedback(options.failure_feedback),
+        Some(p) => {
+            let acting = p.look_around();
+            let look_around = LookAround {
+                steps: options.look_around_steps.unwrap_or(acting.steps),
+                after_timeout: options.look_after_timeout.unwrap_or(acting.after_timeout),
+            };
+            agent
+                .with_perception(p)
+                .with_failure_feedback(options.failure_feedback)
+                .with_look_around(look_around)
+        }
         None => agent,
     }))
 }

@@ -37,6 +37,15 @@ pub struct AgentArgs {
     /// episode).
     #[arg(long)]
     no_failure_feedback: bool,
+    /// With learned perception, control steps the agent turns on the spot at the start of
+    /// each episode before it plans (default: perception's `acting.toml`; in 40 steps every
+    /// direction has been in view).
+    #[arg(long, value_name = "STEPS")]
+    look_around: Option<u32>,
+    /// With learned perception, whether the agent also looks around after each instruction
+    /// that timed out (default: perception's `acting.toml`).
+    #[arg(long, value_name = "BOOL")]
+    look_after_timeout: Option<bool>,
 }
 
 /// A learned planner's decoding rule on the command line (`mujoban_learn::planner::Greedy`).
@@ -86,6 +95,8 @@ impl AgentArgs {
         let options = AgentOptions {
             planner_greedy: self.planner_greedy.into(),
             failure_feedback: !self.no_failure_feedback,
+            look_around_steps: self.look_around,
+            look_after_timeout: self.look_after_timeout,
         };
         build_agent_with(spec, options).with_context(|| format!("building agent {spec}"))
     }

@@ -1,11 +1,11 @@
 //! `mujoban perception`: learned perception's accuracy on evaluation seeds (the classical agent
-//! driving), at control step 100 and over every later frame, per difficulty.
+//! driving, optionally after looking around), at control step 100 and over every later frame, per difficulty.
 
 use super::write_atomic;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use mujoban_agent::models::module_dir;
-use mujoban_agent::perception::{Decode, Perception, perception_accuracy};
+use mujoban_agent::perception::{Decode, LookAround, Perception, perception_accuracy};
 use mujoban_levels::Difficulty;
 use std::path::PathBuf;
 
@@ -31,6 +31,10 @@ pub struct Args {
     /// `acting.toml`, else `independent`).
     #[arg(long)]
     decode: Option<Decode>,
+    /// Control steps the classical agent turns on the spot at the start of each episode
+    /// (default: the model folder's `acting.toml`, else 0).
+    #[arg(long, value_name = "STEPS")]
+    look_around: Option<u32>,
     /// Where to write `accuracy.json` and `accuracy.md`.
     #[arg(long, default_value = "out/perception")]
     out: PathBuf,
@@ -42,6 +46,9 @@ pub fn run(args: Args) -> Result<()> {
     // `Perception::load` names the training command when the folder has no weights.
     let perception = Perception::load(&dir)?;
     let decode = args.decode.unwrap_or(perception.decode());
+    let look_around = args
+        .look_around
+        .map_or(perception.look_around(), LookAround::at_start);
     let bar = ProgressBar::new((args.episodes * args.difficulty.len()) as u64);
     bar.set_style(ProgressStyle::with_template(
         "{bar:40} {pos}/{len} episodes, {elapsed} elapsed, eta {eta}",
@@ -49,6 +56,7 @@ pub fn run(args: Args) -> Result<()> {
     let report = perception_accuracy(
         perception.net(),
         decode,
+        look_around,
         &args.difficulty,
         args.episodes,
         args.steps,

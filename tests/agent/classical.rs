@@ -5,20 +5,20 @@ use mujoban_agent::eval::{EvalConfig, evaluate, run_episodes};
 use mujoban_levels::Difficulty;
 use mujoban_sim::{EnvConfig, LevelSource, TimeLimit, VecEnv};
 
+/// One slot of a small two-box room, each episode at most `time_limit`.
+fn two_box_room(time_limit: TimeLimit) -> VecEnv {
+    let level = "##########\n##########\n##   #####\n## $ .####\n##@ $ .###\n##   #####\n##########\n##########\n##########\n##########";
+    let config = EnvConfig {
+        level: LevelSource::Inline { text: level.into() },
+        time_limit,
+        ..EnvConfig::default()
+    };
+    VecEnv::new(config, 1).unwrap()
+}
+
 #[test]
 fn classical_agent_solves_a_small_level_end_to_end() {
-    let level = "##########\n##########\n##   #####\n## $ .####\n##@ $ .###\n##   #####\n##########\n##########\n##########\n##########";
-    let env = VecEnv::new(
-        EnvConfig {
-            level: LevelSource::Inline {
-                text: level.to_string(),
-            },
-            time_limit: TimeLimit::EVAL,
-            ..EnvConfig::default()
-        },
-        1,
-    )
-    .unwrap();
+    let env = two_box_room(TimeLimit::EVAL);
     let mut agent = classical_agent();
     let records = run_episodes(env, &mut agent, &[7], None, &|| {}, None).unwrap();
     let record = &records[0];
@@ -38,6 +38,54 @@ fn classical_agent_solves_a_small_level_end_to_end() {
         issued - 1,
         "every instruction completed but the last, which the solve cut"
     );
+}
+
+#[test]
+fn looking_around_turns_on_the_spot_once_then_the_agent_plays_on() {
+    use mujoban_agent::perception::LookAround;
+    let env = two_box_room(TimeLimit::EVAL);
+    let look = LookAround::at_start(LookAround::ALL_ROUND);
+    let mut agent = classical_agent().with_look_around(look);
+    // Per step: the walker's pose and the action taken.
+    let mut trace: Vec<([f32; 3], [f32; 2])> = Vec::new();
+    let mut observer = |o: &mujoban_agent::eval::Observed<'_>| {
+        if !o.batch.is_last(0) {
+            trace.push((*o.batch.slot(0).pose, [o.actions[0], o.actions[1]]));
+        }
+        Ok(())
+    };
+    let records = run_episodes(env, &mut agent, &[7], None, &|| {}, Some(&mut observer)).unwrap();
+    assert!(records[0].solved, "{:?}", records[0]);
+    let n = LookAround::ALL_ROUND as usize;
+    // trace[0] is the reset; trace[k] follows the k-th action.
+    for (k, (_, a)) in trace.iter().enumerate().skip(1).take(n) {
+        assert_eq!(*a, [0.0, LookAround::STEER], "step {k}");
+    }
+    assert_ne!(
+        trace[n + 1].1,
+        [0.0, LookAround::STEER],
+        "the turn lasts its steps"
+    );
+    // Turning on the spot: over its steps the heading sweeps about one turn (with the
+    // camera's field of view, every direction has been in view), and the walker stays in its
+    // cell.
+    let (start, _) = trace[0];
+    let mut turned = 0.0f32;
+    for w in trace[..=n].windows(2) {
+        let d = w[1].0[2] - w[0].0[2];
+        turned += (d + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU) - std::f32::consts::PI;
+    }
+    println!("turned {turned} rad in {n} steps");
+    let swept = turned.abs() + mujoban_sim::walker::CAMERA_FOVY;
+    assert!(
+        swept >= std::f32::consts::TAU && turned.abs() < std::f32::consts::TAU + 0.5,
+        "turned {turned} rad in {n} steps, not about one turn"
+    );
+    let moved = trace[..=n]
+        .iter()
+        .map(|(p, _)| (p[0] - start[0]).hypot(p[1] - start[1]))
+        .fold(0.0f32, f32::max);
+    assert!(moved < 0.05, "the walker moved {moved} m while looking around");
 }
 
 #[test]
@@ -126,4 +174,83 @@ fn evaluation_does_not_depend_on_the_batch_size() {
     let (one, four) = (run(1), run(4));
     assert_eq!(one.len(), 10);
     assert_eq!(one, four, "batch 1 vs batch 4");
+}
+
+/// A controller that never moves: every instruction it is given times out.
+struct Idle;
+
+impl mujoban_agent::Controller for Idle {
+    fn begin(&mut self, _goal: &mujoban_sim::instruction::Goal, _obs: &mujoban_sim::ObsView) {}
+
+    fn act(
+        &mut self,
+        _goal: &mujoban_sim::instruction::Goal,
+        _obs: &mujoban_sim::ObsView,
+        action: &mut [f32],
+    ) {
+        action.fill(0.0);
+    }
+}
+
+/// Always asks to roll one cell east.
+struct East;
+
+impl mujoban_agent::Planner for East {
+    fn reset(&mut self) {}
+
+    fn plan(&mut self, _obs: &mujoban_sim::ObsView) -> mujoban_sim::instruction::Instruction {
+        mujoban_sim::instruction::Instruction::East
+    }
+}
+
+#[test]
+fn looking_around_again_after_each_timed_out_instruction_only_when_asked() {
+    use mujoban_agent::ModularAgent;
+    use mujoban_agent::perception::LookAround;
+    let open = "##########\n#        #\n#        #\n#        #\n#   @ $. #\n#        #\n#        #\n#        #\n#        #\n##########\n";
+    // Episode steps at which a run of look-around actions starts, and the instructions that
+    // timed out, for an agent whose controller never moves.
+    let runs = |after_timeout: bool| {
+        let env = VecEnv::new(
+            EnvConfig {
+                level: LevelSource::Inline { text: open.into() },
+                time_limit: TimeLimit::from_steps(400).unwrap(),
+                ..EnvConfig::default()
+            },
+            1,
+        )
+        .unwrap();
+        let mut agent = ModularAgent::new("idle", Box::new(|| Box::new(East)), Box::new(|| Box::new(Idle)))
+            .with_look_around(LookAround {
+                steps: 5,
+                after_timeout,
+            });
+        let mut starts = Vec::new();
+        let mut turning = false;
+        let mut observer = |o: &mujoban_agent::eval::Observed<'_>| {
+            let now = o.actions[..2] == [0.0, LookAround::STEER];
+            if now && !turning {
+                starts.push(o.steps[0]);
+            }
+            turning = now;
+            Ok(())
+        };
+        let records = run_episodes(env, &mut agent, &[1], None, &|| {}, Some(&mut observer)).unwrap();
+        (starts, records[0].instructions[2])
+    };
+    let (once, timed_out) = runs(false);
+    assert!(timed_out >= 2, "{timed_out} timeouts");
+    assert_eq!(once, [1], "one look, at the start");
+    let (again, timed_out_again) = runs(true);
+    println!("looks start at {again:?}, {timed_out_again} timeouts (without: {timed_out})");
+    assert_eq!(
+        again.len() as u32,
+        1 + timed_out_again,
+        "a look at the start and after each timeout: {again:?}"
+    );
+    // Each look after a timeout starts the step after it: the instruction limit (120 steps)
+    // apart, plus the look.
+    for w in again.windows(2) {
+        assert_eq!(w[1] - w[0], 5 + 120, "{again:?}");
+    }
 }

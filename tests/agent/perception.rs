@@ -5,7 +5,8 @@
 use mujoban_agent::eval::{EvalConfig, evaluate};
 use mujoban_agent::perception::net::{CELLS, IMAGE_BYTES};
 use mujoban_agent::perception::{
-    Decode, Perception, PerceptionNet, PerceptionNetConfig, PerceptionTrainConfig, PerceptionTrainer,
+    Decode, LookAround, Perception, PerceptionNet, PerceptionNetConfig, PerceptionTrainConfig,
+    PerceptionTrainer,
 };
 use mujoban_agent::{ModularAgent, Planner, ScriptedController};
 use mujoban_learn::run::{RunDir, StopFlag};
@@ -257,6 +258,7 @@ fn accuracy_measures_each_episode_once_at_step_100_or_its_end() {
     let report = perception_accuracy(
         &net,
         Decode::Independent,
+        LookAround::NONE,
         &[Difficulty::Easy, Difficulty::Hard],
         3,
         130,
@@ -294,4 +296,27 @@ fn accuracy_measures_each_episode_once_at_step_100_or_its_end() {
             );
         }
     }
+    // Turning on the spot first shows perception more of the same hard levels by step 100.
+    let looked = perception_accuracy(
+        &net,
+        Decode::Independent,
+        LookAround::at_start(LookAround::ALL_ROUND),
+        &[Difficulty::Hard],
+        3,
+        101,
+        2,
+        &|| {},
+    )
+    .unwrap();
+    let before = hard.at_step_by_view.seen_share().unwrap();
+    let after = looked.difficulties[0].at_step_by_view.seen_share().unwrap();
+    assert!(
+        after > before + 0.05,
+        "seen by step 100: {after} with a look around, {before} without"
+    );
+    let said = format!(
+        "after turning on the spot for its first {} steps",
+        LookAround::ALL_ROUND
+    );
+    assert!(looked.markdown().contains(&said), "{}", looked.markdown());
 }

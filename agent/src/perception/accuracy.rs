@@ -8,6 +8,7 @@
 
 use super::decode::Decode;
 use super::geometry::cells_in_view;
+use super::look_around::LookAround;
 use super::module::Perception;
 use super::net::{CELLS, PerceptionNet};
 use super::trainer::AccuracyCounts;
@@ -97,6 +98,8 @@ pub struct AccuracyReport {
     pub difficulties: Vec<DifficultyAccuracy>,
     /// The rule that read the logits.
     pub decode: Decode,
+    /// How long the classical agent looked around at the start of each episode.
+    pub look_around: LookAround,
     /// Episode limit, control steps.
     pub time_limit: u32,
     /// Wall-clock seconds.
@@ -104,12 +107,14 @@ pub struct AccuracyReport {
 }
 
 /// Plays `episodes` evaluation episodes (bit 63 seeds, as `mujoban eval`) of each difficulty
-/// with the classical agent, each at most `time_limit` control steps, on `batch` slots, and
-/// measures `net`'s estimates read by `decode`; `progress` is called after each episode.
+/// with the classical agent (starting each episode by `look_around`), each at most
+/// `time_limit` control steps, on `batch` slots, and measures `net`'s estimates read by
+/// `decode`; `progress` is called after each episode.
 #[allow(clippy::too_many_arguments)]
 pub fn perception_accuracy(
     net: &PerceptionNet,
     decode: Decode,
+    look_around: LookAround,
     difficulties: &[Difficulty],
     episodes: usize,
     time_limit: u32,
@@ -195,7 +200,7 @@ pub fn perception_accuracy(
             }
             Ok(())
         };
-        let mut agent = classical_agent();
+        let mut agent = classical_agent().with_look_around(look_around);
         let run = run_episodes(
             env,
             &mut agent,
@@ -213,6 +218,7 @@ pub fn perception_accuracy(
     Ok(AccuracyReport {
         difficulties: out,
         decode,
+        look_around,
         time_limit,
         wall_seconds: t0.elapsed().as_secs_f64(),
     })
@@ -236,8 +242,14 @@ impl AccuracyReport {
         };
         let header = "| difficulty | frames | walls (per cell) | targets (per cell) | boxes (per cell) | walker's cell | whole state exact |\n|---|---|---|---|---|---|---|\n";
         let mut s = format!(
-            "Perception on evaluation seeds, the classical agent driving, logits read by the `{}` rule; episodes of at most {} control steps; {:.1} s wall. {CELLS} cells x {CHANNELS} layers per state.\n\n",
-            self.decode, self.time_limit, self.wall_seconds
+            "Perception on evaluation seeds, the classical agent driving{}, logits read by the `{}` rule; episodes of at most {} control steps; {:.1} s wall. {CELLS} cells x {CHANNELS} layers per state.\n\n",
+            match self.look_around.steps {
+                0 => String::new(),
+                n => format!(" after turning on the spot for its first {n} steps"),
+            },
+            self.decode,
+            self.time_limit,
+            self.wall_seconds
         );
         s.push_str(&format!(
             "At control step {MEASURE_STEP} of each episode (at its last step if it ended sooner):\n\n{header}"

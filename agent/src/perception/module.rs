@@ -2,9 +2,10 @@
 //! updated in one batched forward pass for the slots due a frame, its current estimate read
 //! by the planner (and the instruction layer's goals) in place of the true abstract state.
 //! How the logits are read into that estimate is the model folder's choice
-//! ([`PerceptionActing`], its `acting.toml`).
+//! ([`PerceptionActing`], its `acting.toml`), and so is whether the agent first looks around.
 
 use super::decode::Decode;
+use super::look_around::LookAround;
 use super::net::{CELLS, IMAGE_BYTES, PerceptionNet};
 use crate::error::{Error, Result};
 use mujoban_levels::CHANNELS;
@@ -18,6 +19,9 @@ use std::path::Path;
 pub struct PerceptionActing {
     /// The rule that turns logits into the estimate (default [`Decode::Independent`]).
     pub decode: Decode,
+    /// Control steps the agent turns on the spot at the start of an episode before it
+    /// plans on this module's estimate (default 0: none; see [`LookAround`]).
+    pub look_around: LookAround,
 }
 
 impl PerceptionActing {
@@ -40,6 +44,7 @@ struct SlotBelief {
 pub struct Perception {
     net: PerceptionNet,
     decode: Decode,
+    look_around: LookAround,
     slots: Vec<SlotBelief>,
 }
 
@@ -50,12 +55,20 @@ impl Perception {
         Perception {
             net,
             decode,
+            look_around: LookAround::NONE,
             slots: Vec::new(),
         }
     }
 
-    /// Loads the model folder `dir` (see [`PerceptionNet::load`]) with the decode rule of
-    /// its `acting.toml` ([`PerceptionActing`]); a folder without weights is
+    /// The same module, asking the agent that carries it to look around for `look_around`
+    /// at the start of each episode.
+    pub fn with_look_around(mut self, look_around: LookAround) -> Perception {
+        self.look_around = look_around;
+        self
+    }
+
+    /// Loads the model folder `dir` (see [`PerceptionNet::load`]) with the decode rule and
+    /// look-around of its `acting.toml` ([`PerceptionActing`]); a folder without weights is
     /// [`Error::NotTrained`] naming the command that trains it.
     pub fn load(dir: &Path) -> Result<Perception> {
         if !mujoban_learn::run::has_weights(dir) {
@@ -65,7 +78,7 @@ impl Perception {
             });
         }
         let acting = PerceptionActing::load(dir)?;
-        Ok(Perception::new(PerceptionNet::load(dir)?, acting.decode))
+        Ok(Perception::new(PerceptionNet::load(dir)?, acting.decode).with_look_around(acting.look_around))
     }
 
     /// Advances every slot's belief by `batch`: a slot starting an episode forgets the last
@@ -137,6 +150,11 @@ impl Perception {
         self.decode
     }
 
+    /// How long the agent carrying this module looks around at the start of an episode.
+    pub fn look_around(&self) -> LookAround {
+        self.look_around
+    }
+
     /// Whether the last [`Perception::observe`] read a frame of slot `slot`.
     pub fn read_frame(&self, slot: usize) -> bool {
         self.slots.get(slot).is_some_and(|s| s.read)
@@ -162,6 +180,10 @@ mod tests {
         assert_eq!(PerceptionActing::load(&dir).unwrap().decode, Decode::Independent);
         std::fs::write(dir.join(ACTING_FILE), "decode = \"consistent\"\n").unwrap();
         assert_eq!(PerceptionActing::load(&dir).unwrap().decode, Decode::Consistent);
+        let text = "decode = \"consistent\"\n[look_around]\nsteps = 40\nafter_timeout = true\n";
+        std::fs::write(dir.join(ACTING_FILE), text).unwrap();
+        let look = PerceptionActing::load(&dir).unwrap().look_around;
+        assert_eq!((look.steps, look.after_timeout), (40, true));
         std::fs::write(dir.join(ACTING_FILE), "decode = \"greedy\"\n").unwrap();
         let err = PerceptionActing::load(&dir).unwrap_err().to_string();
         assert!(err.contains(ACTING_FILE) && err.contains("greedy"), "{err}");
