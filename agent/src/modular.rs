@@ -11,7 +11,10 @@ use crate::controller::Controller;
 use crate::error::Result;
 use crate::perception::{LookAround, Perception};
 use crate::planner::Planner;
+use mujoban_sim::config::ARENA_SIZE;
+use mujoban_sim::glam;
 use mujoban_sim::instruction::{CompletionSource, Instruction, Instructions};
+use mujoban_sim::world::world_to_cell;
 use mujoban_sim::{Batch, ObsView};
 use rayon::prelude::*;
 
@@ -29,6 +32,8 @@ struct SlotModules {
     look_left: u32,
     /// Whether this step is spent looking around.
     looking: bool,
+    /// The cells the slot has planned from this episode (row-major over the arena).
+    visited: Vec<bool>,
 }
 
 /// Planner + controller, per slot.
@@ -112,6 +117,7 @@ impl ModularAgent {
                 timed_out: 0,
                 look_left: 0,
                 looking: false,
+                visited: vec![false; ARENA_SIZE * ARENA_SIZE],
             });
         }
         self.slots.truncate(n);
@@ -161,6 +167,7 @@ impl Agent for ModularAgent {
                 s.unsolvable = false;
                 s.timed_out = timed_out;
                 s.look_left = look_around.steps;
+                s.visited.fill(false);
             }
             if timed_out > s.timed_out {
                 s.timed_out = timed_out;
@@ -169,6 +176,18 @@ impl Agent for ModularAgent {
                 }
                 if look_around.after_timeout {
                     s.look_left = look_around.steps;
+                }
+            }
+            if look_around.at_new_cells {
+                let [x, y, _] = *batch.slot(i).pose;
+                if let Some((r, c)) = world_to_cell(glam::Vec2::new(x, y), ARENA_SIZE, ARENA_SIZE) {
+                    // A cell is looked from once: by any look (the start's, a timeout's),
+                    // or by one started here because the planner is about to plan from it.
+                    let k = r * ARENA_SIZE + c;
+                    if pending.is_pending(i) && s.look_left == 0 && !s.visited[k] {
+                        s.look_left = look_around.steps;
+                    }
+                    s.visited[k] |= s.look_left > 0;
                 }
             }
             s.looking = s.look_left > 0 && !batch.is_last(i);

@@ -164,6 +164,10 @@ pub struct AgentOptions {
     /// With learned perception, whether the agent looks around again after each timed-out
     /// instruction (default `None`: perception's `acting.toml`; [`LookAround::after_timeout`]).
     pub look_after_timeout: Option<bool>,
+    /// With learned perception, whether the agent looks around from each cell it is about
+    /// to plan from for the first time (default `None`: perception's `acting.toml`;
+    /// [`LookAround::at_new_cells`]).
+    pub look_at_new_cells: Option<bool>,
 }
 
 impl Default for AgentOptions {
@@ -173,6 +177,7 @@ impl Default for AgentOptions {
             failure_feedback: true,
             look_around_steps: None,
             look_after_timeout: None,
+            look_at_new_cells: None,
         }
     }
 }
@@ -216,6 +221,7 @@ pub fn build_agent_with(spec: AgentSpec, options: AgentOptions) -> Result<Box<dy
             let look_around = LookAround {
                 steps: options.look_around_steps.unwrap_or(acting.steps),
                 after_timeout: options.look_after_timeout.unwrap_or(acting.after_timeout),
+                at_new_cells: options.look_at_new_cells.unwrap_or(acting.at_new_cells),
             };
             agent
                 .with_perception(p)

@@ -46,6 +46,11 @@ pub struct AgentArgs {
     /// that timed out (default: perception's `acting.toml`).
     #[arg(long, value_name = "BOOL")]
     look_after_timeout: Option<bool>,
+    /// With learned perception, whether the agent also looks around from each cell it is
+    /// about to plan from for the first time in an episode (default: perception's
+    /// `acting.toml`).
+    #[arg(long, value_name = "BOOL")]
+    look_at_new_cells: Option<bool>,
 }
 
 /// A learned planner's decoding rule on the command line (`mujoban_learn::planner::Greedy`).
@@ -97,6 +102,7 @@ impl AgentArgs {
             failure_feedback: !self.no_failure_feedback,
             look_around_steps: self.look_around,
             look_after_timeout: self.look_after_timeout,
+            look_at_new_cells: self.look_at_new_cells,
         };
         build_agent_with(spec, options).with_context(|| format!("building agent {spec}"))
     }

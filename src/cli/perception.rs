@@ -31,8 +31,9 @@ pub struct Args {
     /// `acting.toml`, else `independent`).
     #[arg(long)]
     decode: Option<Decode>,
-    /// Control steps the classical agent turns on the spot at the start of each episode
-    /// (default: the model folder's `acting.toml`, else 0).
+    /// Control steps the classical agent turns on the spot at the start of each episode, and
+    /// only there (default: the whole look-around of the model folder's `acting.toml`, else
+    /// none).
     #[arg(long, value_name = "STEPS")]
     look_around: Option<u32>,
     /// Where to write `accuracy.json` and `accuracy.md`.

@@ -224,6 +224,7 @@ fn looking_around_again_after_each_timed_out_instruction_only_when_asked() {
             .with_look_around(LookAround {
                 steps: 5,
                 after_timeout,
+                ..LookAround::NONE
             });
         let mut starts = Vec::new();
         let mut turning = false;
@@ -253,4 +254,67 @@ fn looking_around_again_after_each_timed_out_instruction_only_when_asked() {
     for w in again.windows(2) {
         assert_eq!(w[1] - w[0], 5 + 120, "{again:?}");
     }
+}
+
+#[test]
+fn looking_around_from_each_new_cell_once_when_asked() {
+    use mujoban_agent::perception::LookAround;
+    // Look-around runs (their first step) and the episode record, for the classical agent.
+    let runs = |at_new_cells: bool| {
+        let mut agent = classical_agent().with_look_around(LookAround {
+            steps: 5,
+            at_new_cells,
+            ..LookAround::NONE
+        });
+        let mut starts = Vec::new();
+        let mut cells = Vec::new();
+        let mut turning = false;
+        let mut looked = 0u32;
+        let mut observer = |o: &mujoban_agent::eval::Observed<'_>| {
+            let now = o.actions[..2] == [0.0, LookAround::STEER];
+            looked += now as u32;
+            if now && !turning {
+                starts.push(o.steps[0]);
+                let [x, y, _] = *o.batch.slot(0).pose;
+                cells.push(mujoban_sim::world::world_to_cell(
+                    mujoban_sim::glam::Vec2::new(x, y),
+                    10,
+                    10,
+                ));
+            }
+            turning = now;
+            Ok(())
+        };
+        let records = run_episodes(
+            two_box_room(TimeLimit::EVAL),
+            &mut agent,
+            &[7],
+            None,
+            &|| {},
+            Some(&mut observer),
+        )
+        .unwrap();
+        (starts, cells, looked, records[0].clone())
+    };
+    let (once, _, looked_once, plain) = runs(false);
+    assert_eq!((once, looked_once), (vec![1], 5));
+    assert!(plain.solved);
+    let (starts, cells, looked, record) = runs(true);
+    println!("looks start at {starts:?} in cells {cells:?}");
+    assert!(record.solved, "{record:?}");
+    // One look at the start, then at most one per instruction, each from a different cell.
+    assert!(
+        starts.len() >= 2 && starts.len() as u32 <= 1 + record.instructions[0],
+        "{starts:?}"
+    );
+    let mut distinct = cells.clone();
+    distinct.sort();
+    distinct.dedup();
+    assert_eq!(distinct.len(), cells.len(), "a cell looked from twice: {cells:?}");
+    assert_eq!(
+        looked,
+        5 * starts.len() as u32,
+        "every look is 5 steps, none run together"
+    );
+    assert!(record.steps > plain.steps, "the looks take time");
 }

@@ -315,7 +315,7 @@ fn accuracy_measures_each_episode_once_at_step_100_or_its_end() {
         "seen by step 100: {after} with a look around, {before} without"
     );
     let said = format!(
-        "after turning on the spot for its first {} steps",
+        "(turning on the spot for {} steps at the start)",
         LookAround::ALL_ROUND
     );
     assert!(looked.markdown().contains(&said), "{}", looked.markdown());

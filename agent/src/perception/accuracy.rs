@@ -245,7 +245,7 @@ impl AccuracyReport {
             "Perception on evaluation seeds, the classical agent driving{}, logits read by the `{}` rule; episodes of at most {} control steps; {:.1} s wall. {CELLS} cells x {CHANNELS} layers per state.\n\n",
             match self.look_around.steps {
                 0 => String::new(),
-                n => format!(" after turning on the spot for its first {n} steps"),
+                _ => format!(" ({})", self.look_around),
             },
             self.decode,
             self.time_limit,

@@ -22,6 +22,10 @@ pub struct LookAround {
     /// before the planner speaks (a timeout says the estimate is likely wrong near the
     /// walker, and a fresh look is what can correct it).
     pub after_timeout: bool,
+    /// Whether the agent also turns for `steps` the first time in an episode it is about to
+    /// plan from a cell it has not planned from before (the cell its pose rounds to): a new
+    /// cell is a new viewpoint, and walls hide what lies behind them.
+    pub at_new_cells: bool,
 }
 
 impl LookAround {
@@ -29,13 +33,14 @@ impl LookAround {
     pub const NONE: LookAround = LookAround {
         steps: 0,
         after_timeout: false,
+        at_new_cells: false,
     };
 
     /// Turning for `steps` at the start of each episode only.
     pub fn at_start(steps: u32) -> LookAround {
         LookAround {
             steps,
-            after_timeout: false,
+            ..LookAround::NONE
         }
     }
 
@@ -57,6 +62,33 @@ impl LookAround {
     }
 }
 
+impl std::fmt::Display for LookAround {
+    /// In words, e.g. "turning on the spot for 40 steps at the start and after each timed-out
+    /// instruction" ("no look-around" for none).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.steps == 0 {
+            return f.write_str("no look-around");
+        }
+        let mut when = vec!["at the start"];
+        if self.after_timeout {
+            when.push("after each timed-out instruction");
+        }
+        if self.at_new_cells {
+            when.push("from each new cell");
+        }
+        let last = when.pop().expect("at least one");
+        let list = match when.is_empty() {
+            true => last.to_string(),
+            false => format!(
+                "{}{} and {last}",
+                when.join(", "),
+                if when.len() > 1 { "," } else { "" }
+            ),
+        };
+        write!(f, "turning on the spot for {} steps {list}", self.steps)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -66,5 +98,31 @@ mod tests {
         let mut a = [0.7, -0.2, 0.5];
         LookAround::action(&mut a);
         assert_eq!(a, [0.0, LookAround::STEER, 0.0]);
+    }
+
+    #[test]
+    fn says_when_it_looks() {
+        assert_eq!(LookAround::NONE.to_string(), "no look-around");
+        assert_eq!(
+            LookAround::at_start(40).to_string(),
+            "turning on the spot for 40 steps at the start"
+        );
+        let all = LookAround {
+            steps: 40,
+            after_timeout: true,
+            at_new_cells: true,
+        };
+        assert_eq!(
+            all.to_string(),
+            "turning on the spot for 40 steps at the start, after each timed-out instruction, and from each new cell"
+        );
+        let two = LookAround {
+            at_new_cells: false,
+            ..all
+        };
+        assert!(
+            two.to_string()
+                .ends_with("at the start and after each timed-out instruction")
+        );
     }
 }
