@@ -32,7 +32,7 @@ struct SlotModules {
     look_left: u32,
     /// Whether this step is spent looking around.
     looking: bool,
-    /// The cells the slot has planned from this episode (row-major over the arena).
+    /// The cells the slot has looked around from this episode (row-major over the arena).
     visited: Vec<bool>,
 }
 

@@ -1,6 +1,6 @@
-//! Looking around before acting: for the first control steps of an episode the walker turns
-//! on the spot, so that perception has seen the level around the start before the planner
-//! plans on its estimate.
+//! Looking around before acting: for the first control steps of an episode (and, if asked,
+//! after each timed-out instruction and from each new cell) the walker turns on the spot, so
+//! that perception has seen the level around it before the planner plans on its estimate.
 //!
 //! This is a hand-written behaviour of the agent, not something a network learned; the
 //! paper's agent has no such phase. At [`LookAround::STEER`] the steer actuator (30 N m per
@@ -12,7 +12,7 @@
 use serde::{Deserialize, Serialize};
 
 /// How long an episode starts by turning on the spot, and whether the agent does it again
-/// when an instruction times out.
+/// when an instruction times out and from each new cell.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LookAround {
@@ -22,9 +22,9 @@ pub struct LookAround {
     /// before the planner speaks (a timeout says the estimate is likely wrong near the
     /// walker, and a fresh look is what can correct it).
     pub after_timeout: bool,
-    /// Whether the agent also turns for `steps` the first time in an episode it is about to
-    /// plan from a cell it has not planned from before (the cell its pose rounds to): a new
-    /// cell is a new viewpoint, and walls hide what lies behind them.
+    /// Whether the agent also turns for `steps` when it is about to plan from a cell it has
+    /// not looked from before in this episode (the cell its pose rounds to; any look marks
+    /// its cell): a new cell is a new viewpoint, and walls hide what lies behind them.
     pub at_new_cells: bool,
 }
 
