@@ -3,8 +3,8 @@
 //! episode started), the controller turns the slot's goal into torques. Planning and control
 //! run in parallel over slots (rayon); issuing goes through the layer's [`Instructions`],
 //! the one implementation of completion and timeout. An agent may start each episode by
-//! looking around ([`LookAround`]; again after each timed-out instruction if it says so): it
-//! turns on the spot and plans nothing for those steps.
+//! looking around ([`LookAround`]; again after each timed-out instruction and from each new
+//! cell if it says so): it turns on the spot and plans nothing for those steps.
 
 use crate::agent::{Agent, Needs};
 use crate::controller::Controller;
@@ -33,7 +33,7 @@ struct SlotModules {
     /// Whether this step is spent looking around.
     looking: bool,
     /// The cells the slot has looked around from this episode (row-major over the arena).
-    visited: Vec<bool>,
+    visited: [bool; ARENA_SIZE * ARENA_SIZE],
 }
 
 /// Planner + controller, per slot.
@@ -99,9 +99,9 @@ impl ModularAgent {
         self
     }
 
-    /// Starts every episode (and, if it says so, follows every timed-out instruction) by
-    /// turning on the spot for `look_around` (no planning, no controller meanwhile); replaces
-    /// what perception asked for.
+    /// Starts every episode (and, if it says so, follows every timed-out instruction and
+    /// precedes planning from each new cell) by turning on the spot for `look_around` (no
+    /// planning, no controller meanwhile); replaces what perception asked for.
     pub fn with_look_around(mut self, look_around: LookAround) -> ModularAgent {
         self.look_around = look_around;
         self
@@ -117,7 +117,7 @@ impl ModularAgent {
                 timed_out: 0,
                 look_left: 0,
                 looking: false,
-                visited: vec![false; ARENA_SIZE * ARENA_SIZE],
+                visited: [false; ARENA_SIZE * ARENA_SIZE],
             });
         }
         self.slots.truncate(n);

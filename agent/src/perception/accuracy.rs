@@ -98,7 +98,7 @@ pub struct AccuracyReport {
     pub difficulties: Vec<DifficultyAccuracy>,
     /// The rule that read the logits.
     pub decode: Decode,
-    /// How long the classical agent looked around at the start of each episode.
+    /// When and how long the classical agent looked around.
     pub look_around: LookAround,
     /// Episode limit, control steps.
     pub time_limit: u32,
@@ -107,7 +107,7 @@ pub struct AccuracyReport {
 }
 
 /// Plays `episodes` evaluation episodes (bit 63 seeds, as `mujoban eval`) of each difficulty
-/// with the classical agent (starting each episode by `look_around`), each at most
+/// with the classical agent (looking around as `look_around` says), each at most
 /// `time_limit` control steps, on `batch` slots, and measures `net`'s estimates read by
 /// `decode`; `progress` is called after each episode.
 #[allow(clippy::too_many_arguments)]

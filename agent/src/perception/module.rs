@@ -19,8 +19,8 @@ use std::path::Path;
 pub struct PerceptionActing {
     /// The rule that turns logits into the estimate (default [`Decode::Independent`]).
     pub decode: Decode,
-    /// Control steps the agent turns on the spot at the start of an episode before it
-    /// plans on this module's estimate (default 0: none; see [`LookAround`]).
+    /// When the agent turns on the spot before it plans on this module's estimate (default
+    /// none; see [`LookAround`]).
     pub look_around: LookAround,
 }
 
@@ -60,8 +60,8 @@ impl Perception {
         }
     }
 
-    /// The same module, asking the agent that carries it to look around for `look_around`
-    /// at the start of each episode.
+    /// The same module, asking the agent that carries it to look around as `look_around`
+    /// says.
     pub fn with_look_around(mut self, look_around: LookAround) -> Perception {
         self.look_around = look_around;
         self
@@ -150,7 +150,7 @@ impl Perception {
         self.decode
     }
 
-    /// How long the agent carrying this module looks around at the start of an episode.
+    /// When and how long the agent carrying this module looks around.
     pub fn look_around(&self) -> LookAround {
         self.look_around
     }
