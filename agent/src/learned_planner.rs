@@ -4,7 +4,8 @@
 //! replanning on a new state is just the next call; the only memory is the set of positions
 //! the episode has met, which `Greedy::Fresh` and `Greedy::Safe` read, and the moves that
 //! timed out ([`Planner::failed`]), which every rule but `Greedy::Any` avoids from the
-//! position they failed in while another move exists.
+//! position they failed in while another move exists. The model folder's `acting.toml` may
+//! ask for the network's outputs averaged over the grid's symmetries ([`PlannerActing`]).
 
 use crate::error::{Error, Result};
 use crate::planner::Planner;
@@ -13,9 +14,27 @@ use mujoban_learn::planner::net::{Greedy, argmax as choose_any, choose_avoiding}
 use mujoban_levels::State;
 use mujoban_sim::ObsView;
 use mujoban_sim::instruction::Instruction;
+use serde::{Deserialize, Serialize};
 use std::collections::{HashMap, HashSet};
 use std::path::Path;
 use std::sync::Arc;
+
+/// How a planner model folder's network is read; every field has a default.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerActing {
+    /// Whether the network's outputs are averaged over the eight symmetries of the grid
+    /// (default `false`; [`PlannerNet::with_symmetries_averaged`]).
+    pub average_symmetries: bool,
+}
+
+impl PlannerActing {
+    /// The settings of the model folder `dir`: its `acting.toml`, or the defaults where the
+    /// folder has none.
+    pub fn load(dir: &Path) -> Result<PlannerActing> {
+        crate::models::load_acting(dir)
+    }
+}
 
 /// A greedy DRC planner sharing one network between slots.
 #[derive(Clone)]
@@ -32,7 +51,8 @@ pub struct LearnedPlanner {
 
 impl LearnedPlanner {
     /// The planner whose model folder is `dir` (`net.toml` + `weights.bpk`, as
-    /// `mujoban train planner` writes under `model/`).
+    /// `mujoban train planner` writes under `model/`), read as its `acting.toml` says
+    /// ([`PlannerActing`]).
     pub fn load(dir: &Path) -> Result<LearnedPlanner> {
         if !mujoban_learn::run::has_weights(dir) {
             return Err(Error::NotTrained {
@@ -40,7 +60,10 @@ impl LearnedPlanner {
                 command: "mujoban train planner --preset cpu",
             });
         }
-        let net = PlannerNet::load(dir).map_err(|e| Error::Model(e.to_string()))?;
+        let acting = PlannerActing::load(dir)?;
+        let net = PlannerNet::load(dir)
+            .map_err(|e| Error::Model(e.to_string()))?
+            .with_symmetries_averaged(acting.average_symmetries);
         let c = net.config();
         let side = mujoban_levels::difficulty::PADDED_SIZE;
         if c.grid != [side, side] || c.input_channels != mujoban_levels::CHANNELS {
@@ -64,6 +87,16 @@ impl LearnedPlanner {
     /// The same planner reading its action by `greedy`.
     pub fn with_greedy(self, greedy: Greedy) -> LearnedPlanner {
         LearnedPlanner { greedy, ..self }
+    }
+
+    /// The same planner, its network's outputs averaged over the grid's symmetries when
+    /// `on` (see [`PlannerActing::average_symmetries`]).
+    pub fn with_symmetries_averaged(self, on: bool) -> LearnedPlanner {
+        let net = (*self.net).clone().with_symmetries_averaged(on);
+        LearnedPlanner {
+            net: Arc::new(net),
+            ..self
+        }
     }
 }
 
@@ -110,5 +143,25 @@ impl Planner for LearnedPlanner {
                 choose_any(&logits)
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::ACTING_FILE;
+
+    #[test]
+    fn acting_reads_the_symmetry_average_defaults_without_a_file_and_names_a_bad_key() {
+        let dir = std::env::temp_dir().join(format!("mujoban-planner-acting-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        assert!(!PlannerActing::load(&dir).unwrap().average_symmetries);
+        std::fs::write(dir.join(ACTING_FILE), "average_symmetries = true\n").unwrap();
+        assert!(PlannerActing::load(&dir).unwrap().average_symmetries);
+        std::fs::write(dir.join(ACTING_FILE), "symmetries = 8\n").unwrap();
+        let err = PlannerActing::load(&dir).unwrap_err().to_string();
+        assert!(err.contains(ACTING_FILE) && err.contains("symmetries"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

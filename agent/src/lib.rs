@@ -43,7 +43,7 @@ pub use controller::Controller;
 pub use error::{Error, Result};
 pub use eval::{EvalConfig, EvalReport, Failure, SeedSet, evaluate, run_episodes};
 pub use learned_controller::LearnedController;
-pub use learned_planner::LearnedPlanner;
+pub use learned_planner::{LearnedPlanner, PlannerActing};
 pub use modular::ModularAgent;
 pub use oracle::OraclePlanner;
 pub use planner::Planner;

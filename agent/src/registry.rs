@@ -11,6 +11,7 @@ use crate::models::module_dir;
 use crate::modular::Factory;
 use crate::modular::ModularAgent;
 use crate::oracle::OraclePlanner;
+use crate::perception::explore::{Explore, ExploringPlanner};
 use crate::perception::{LookAround, Perception};
 use crate::planner::Planner;
 use crate::scripted::ScriptedController;
@@ -154,6 +155,10 @@ impl FromStr for ControllerKind {
 pub struct AgentOptions {
     /// How a learned planner reads its action (default [`Greedy::Safe`]).
     pub planner_greedy: Greedy,
+    /// Whether a learned planner averages its network's outputs over the grid's symmetries
+    /// (default `None`: what the planner's `acting.toml` says;
+    /// [`crate::PlannerActing::average_symmetries`]).
+    pub planner_symmetries: Option<bool>,
     /// With learned perception, whether the planner is told that an instruction timed out,
     /// so that it avoids that move from that estimated position for the rest of the episode
     /// (default true; [`ModularAgent::with_failure_feedback`]).
@@ -168,16 +173,22 @@ pub struct AgentOptions {
     /// to plan from for the first time (default `None`: perception's `acting.toml`;
     /// [`LookAround::at_new_cells`]).
     pub look_at_new_cells: Option<bool>,
+    /// With learned perception, how many instructions of each episode the agent may spend
+    /// exploring before its planner plans (default `None`: perception's `acting.toml`;
+    /// [`Explore::moves`]).
+    pub explore_moves: Option<u32>,
 }
 
 impl Default for AgentOptions {
     fn default() -> Self {
         AgentOptions {
             planner_greedy: Greedy::default(),
+            planner_symmetries: None,
             failure_feedback: true,
             look_around_steps: None,
             look_after_timeout: None,
             look_at_new_cells: None,
+            explore_moves: None,
         }
     }
 }
@@ -200,9 +211,23 @@ pub fn build_agent_with(spec: AgentSpec, options: AgentOptions) -> Result<Box<dy
     let make_planner: Factory<dyn Planner> = match spec.planner {
         PlannerKind::Oracle => Box::new(|| Box::new(OraclePlanner::default())),
         PlannerKind::Learned => {
-            let planner = LearnedPlanner::load(&module_dir("planner"))?.with_greedy(options.planner_greedy);
+            let mut planner = LearnedPlanner::load(&module_dir("planner"))?.with_greedy(options.planner_greedy);
+            if let Some(on) = options.planner_symmetries {
+                planner = planner.with_symmetries_averaged(on);
+            }
             Box::new(move || Box::new(planner.clone()))
         }
+    };
+    // With learned perception the planner may explore first (perception's `acting.toml`).
+    let explore = Explore {
+        moves: options
+            .explore_moves
+            .or(perception.as_ref().map(|p| p.explore().moves))
+            .unwrap_or(0),
+    };
+    let make_planner: Factory<dyn Planner> = match perception.is_some() && explore.moves > 0 {
+        true => Box::new(move || Box::new(ExploringPlanner::new(make_planner(), explore))),
+        false => make_planner,
     };
     let name = spec.to_string();
     let agent = match spec.controller {

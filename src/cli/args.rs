@@ -32,6 +32,10 @@ pub struct AgentArgs {
     /// moves something) or `any` (the raw argmax).
     #[arg(long, default_value = "safe")]
     planner_greedy: GreedyArg,
+    /// Whether a learned planner averages its network's outputs over the eight symmetries
+    /// of the grid (default: the planner's `acting.toml`).
+    #[arg(long, value_name = "BOOL")]
+    planner_symmetries: Option<bool>,
     /// With learned perception, do not tell the planner when an instruction timed out (by
     /// default it then avoids that move from that estimated position for the rest of the
     /// episode).
@@ -51,6 +55,11 @@ pub struct AgentArgs {
     /// `acting.toml`).
     #[arg(long, value_name = "BOOL")]
     look_at_new_cells: Option<bool>,
+    /// With learned perception, how many instructions of each episode the agent may spend
+    /// walking to floor it has not been near before its planner plans (default:
+    /// perception's `acting.toml`; 0 turns it off).
+    #[arg(long, value_name = "MOVES")]
+    explore_moves: Option<u32>,
 }
 
 /// A learned planner's decoding rule on the command line (`mujoban_learn::planner::Greedy`).
@@ -99,10 +108,12 @@ impl AgentArgs {
         let spec = self.spec()?;
         let options = AgentOptions {
             planner_greedy: self.planner_greedy.into(),
+            planner_symmetries: self.planner_symmetries,
             failure_feedback: !self.no_failure_feedback,
             look_around_steps: self.look_around,
             look_after_timeout: self.look_after_timeout,
             look_at_new_cells: self.look_at_new_cells,
+            explore_moves: self.explore_moves,
         };
         build_agent_with(spec, options).with_context(|| format!("building agent {spec}"))
     }

@@ -68,6 +68,10 @@ enum Command {
         /// attempt), `legal` (the best move that moves something) or `any` (the raw argmax).
         #[arg(long, default_value = "safe")]
         greedy: GreedyArg,
+        /// Whether the learned planner averages its network's outputs over the eight
+        /// symmetries of the grid (default: the model folder's `acting.toml`, as the agents).
+        #[arg(long, value_name = "BOOL")]
+        symmetries: Option<bool>,
     },
     /// Print one level of a file.
     Show {
@@ -109,6 +113,7 @@ pub fn run(args: Args) -> Result<()> {
             model,
             max_steps,
             greedy,
+            symmetries,
         } => {
             let time_limit = Duration::try_from_secs_f64(time_limit)
                 .ok()
@@ -125,7 +130,7 @@ pub fn run(args: Args) -> Result<()> {
                 LevelPlanner::Solver => solve_all(&levels, &config, moves),
                 LevelPlanner::Learned => {
                     let dir = model.unwrap_or_else(|| mujoban_agent::models::module_dir("planner"));
-                    play_all(&levels, &config, &dir, max_steps, greedy.into())
+                    play_all(&levels, &config, &dir, max_steps, greedy.into(), symmetries)
                 }
             }
         }
@@ -236,13 +241,18 @@ fn play_all(
     model: &Path,
     max_steps: u32,
     greedy: mujoban_learn::planner::Greedy,
+    symmetries: Option<bool>,
 ) -> Result<()> {
-    let net = mujoban_learn::planner::PlannerNet::load(model).with_context(|| {
-        format!(
-            "loading the learned planner from {} (train one with `mujoban train planner --preset cpu`)",
-            model.display()
-        )
-    })?;
+    let acting = mujoban_agent::PlannerActing::load(model)?;
+    let averaged = symmetries.unwrap_or(acting.average_symmetries);
+    let net = mujoban_learn::planner::PlannerNet::load(model)
+        .with_context(|| {
+            format!(
+                "loading the learned planner from {} (train one with `mujoban train planner --preset cpu`)",
+                model.display()
+            )
+        })?
+        .with_symmetries_averaged(averaged);
     let bar = ProgressBar::new(levels.len() as u64);
     bar.set_style(ProgressStyle::with_template(
         "{bar:40} {pos}/{len} levels played, {elapsed} (eta {eta})",
@@ -317,10 +327,15 @@ fn play_all(
          {wandering} still solvable without a loop, {unknown} beyond the solver's budget"
     );
     println!(
-        "summary: {solved}/{} solved ({:.2}%) by the learned planner ({greedy:?} greedy, one attempt, {max_steps} steps); \
+        "summary: {solved}/{} solved ({:.2}%) by the learned planner ({greedy:?} greedy{}, one attempt, {max_steps} steps); \
          pushes / solver's optimum on the solved: {:.3} (mean over {compared}); wall {:.2} s",
         levels.len(),
         100.0 * solved as f64 / levels.len().max(1) as f64,
+        if averaged {
+            ", outputs averaged over the 8 symmetries"
+        } else {
+            ""
+        },
         if compared > 0 {
             ratio_sum / compared as f64
         } else {

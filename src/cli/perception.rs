@@ -5,7 +5,7 @@ use super::write_atomic;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use mujoban_agent::models::module_dir;
-use mujoban_agent::perception::{Decode, LookAround, Perception, perception_accuracy};
+use mujoban_agent::perception::{Decode, LookAround, Perception, PerceptionActing, perception_accuracy};
 use mujoban_levels::Difficulty;
 use std::path::PathBuf;
 
@@ -36,6 +36,15 @@ pub struct Args {
     /// none).
     #[arg(long, value_name = "STEPS")]
     look_around: Option<u32>,
+    /// Whether cells hidden behind the estimate's walls are read as out of view (default:
+    /// the model folder's `acting.toml`, else `false`).
+    #[arg(long, value_name = "BOOL")]
+    occlusion: Option<bool>,
+    /// Instructions of each episode the classical agent spends exploring first (walking to
+    /// floor of the estimate it has not been near; default: the model folder's
+    /// `acting.toml`, else 0).
+    #[arg(long, value_name = "MOVES")]
+    explore_moves: Option<u32>,
     /// Where to write `accuracy.json` and `accuracy.md`.
     #[arg(long, default_value = "out/perception")]
     out: PathBuf,
@@ -46,18 +55,23 @@ pub fn run(args: Args) -> Result<()> {
     let dir = args.model.clone().unwrap_or_else(|| module_dir("perception"));
     // `Perception::load` names the training command when the folder has no weights.
     let perception = Perception::load(&dir)?;
-    let decode = args.decode.unwrap_or(perception.decode());
-    let look_around = args
-        .look_around
-        .map_or(perception.look_around(), LookAround::at_start);
+    let acting = PerceptionActing {
+        decode: args.decode.unwrap_or(perception.decode()),
+        look_around: args
+            .look_around
+            .map_or(perception.look_around(), LookAround::at_start),
+        occlusion: args.occlusion.unwrap_or(perception.occlusion()),
+        explore: args
+            .explore_moves
+            .map_or(perception.explore(), |moves| mujoban_agent::perception::Explore { moves }),
+    };
     let bar = ProgressBar::new((args.episodes * args.difficulty.len()) as u64);
     bar.set_style(ProgressStyle::with_template(
         "{bar:40} {pos}/{len} episodes, {elapsed} elapsed, eta {eta}",
     )?);
     let report = perception_accuracy(
         perception.net(),
-        decode,
-        look_around,
+        acting,
         &args.difficulty,
         args.episodes,
         args.steps,

@@ -14,7 +14,7 @@ use super::recipe;
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 20] = [
+pub const PRESETS: [(&str, &str); 21] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
@@ -82,6 +82,10 @@ pub const PRESETS: [(&str, &str); 20] = [
     (
         "perception-cpu-stage2",
         include_str!("../../presets/perception-cpu-stage2.toml"),
+    ),
+    (
+        "perception-cpu-occlusion",
+        include_str!("../../presets/perception-cpu-occlusion.toml"),
     ),
 ];
 

@@ -318,3 +318,45 @@ fn looking_around_from_each_new_cell_once_when_asked() {
     );
     assert!(record.steps > plain.steps, "the looks take time");
 }
+
+#[test]
+fn exploring_first_walks_the_room_before_any_push_then_the_planner_solves() {
+    use mujoban_agent::perception::Explore;
+    use mujoban_agent::perception::explore::ExploringPlanner;
+    use mujoban_agent::{ModularAgent, OraclePlanner, ScriptedController};
+    let cells_before_a_push = |moves: u32| {
+        let env = two_box_room(TimeLimit::EVAL);
+        let explore = Explore { moves };
+        let mut agent = ModularAgent::new(
+            "explore",
+            Box::new(move || Box::new(ExploringPlanner::new(Box::new(OraclePlanner::default()), explore))),
+            Box::new(|| Box::new(ScriptedController::default())),
+        );
+        // The cells the walker stands on until a box first moves.
+        let mut cells = std::collections::BTreeSet::new();
+        let mut start: Option<Vec<[f32; 3]>> = None;
+        let mut pushed = false;
+        let mut observer = |o: &mujoban_agent::eval::Observed<'_>| {
+            let slot = o.batch.slot(0);
+            let boxes = slot.box_poses.to_vec();
+            let first = start.get_or_insert_with(|| boxes.clone());
+            pushed |= boxes
+                .iter()
+                .zip(first.iter())
+                .any(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1]) > 0.2);
+            if !pushed {
+                let [x, y, _] = *slot.pose;
+                let p = mujoban_sim::glam::Vec2::new(x, y);
+                cells.insert(mujoban_sim::world::world_to_cell(p, 10, 10));
+            }
+            Ok(())
+        };
+        let records = run_episodes(env, &mut agent, &[7], None, &|| {}, Some(&mut observer)).unwrap();
+        assert!(records[0].solved, "explore {moves}: {:?}", records[0]);
+        cells.len()
+    };
+    let plain = cells_before_a_push(0);
+    let explored = cells_before_a_push(8);
+    println!("cells stood on before the first push: {plain} without exploring, {explored} with");
+    assert!(explored >= plain + 2, "{explored} against {plain}");
+}

@@ -3,9 +3,10 @@
 //! plans on its estimates rather than on the true abstract state.
 
 use mujoban_agent::eval::{EvalConfig, evaluate};
+use mujoban_agent::perception::geometry::hidden_by_walls;
 use mujoban_agent::perception::net::{CELLS, IMAGE_BYTES};
 use mujoban_agent::perception::{
-    Decode, LookAround, Perception, PerceptionNet, PerceptionNetConfig, PerceptionTrainConfig,
+    Decode, LookAround, Perception, PerceptionActing, PerceptionNet, PerceptionNetConfig, PerceptionTrainConfig,
     PerceptionTrainer,
 };
 use mujoban_agent::{ModularAgent, Planner, ScriptedController};
@@ -53,7 +54,7 @@ fn fingerprint(net: &PerceptionNet) -> Vec<u8> {
     for _ in 0..3 {
         let mut est = vec![0u8; b * CELLS * CHANNELS];
         let mut refs: Vec<&mut Vec<f32>> = states.iter_mut().collect();
-        net.step(&images, &poses, &mut refs, Decode::Independent, &mut est)
+        net.step(&images, &poses, None, &mut refs, Decode::Independent, &mut est)
             .unwrap();
         all.extend(est);
     }
@@ -67,10 +68,26 @@ fn fingerprint(net: &PerceptionNet) -> Vec<u8> {
     ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
 )]
 fn perception_resumed_at_a_segment_boundary_equals_the_uninterrupted_run() {
+    // With and without occlusion (cells hidden behind the previous estimate's walls given
+    // as out of view), which carries per-slot walls from chunk to chunk.
+    let mut trained = Vec::new();
+    for occlusion in [false, true] {
+        let config = PerceptionTrainConfig {
+            occlusion,
+            ..tiny_train()
+        };
+        trained.push(resume_equals_whole(config, &format!("occ{occlusion}")));
+    }
+    assert_ne!(trained[0], trained[1], "occlusion changes what the learner sees");
+}
+
+/// Trains `config` whole and in two sessions; asserts they agree and returns the weights'
+/// fingerprint.
+fn resume_equals_whole(config: PerceptionTrainConfig, name: &str) -> Vec<u8> {
     let stop = StopFlag::new();
-    let whole_dir = scratch("whole");
+    let whole_dir = scratch(&format!("whole-{name}"));
     let mut whole = PerceptionTrainer::new(
-        tiny_train(),
+        config.clone(),
         tiny_net(),
         Some(RunDir::create(&whole_dir).unwrap()),
     )
@@ -84,14 +101,14 @@ fn perception_resumed_at_a_segment_boundary_equals_the_uninterrupted_run() {
         "the learner changed the weights"
     );
 
-    let part_dir = scratch("part");
+    let part_dir = scratch(&format!("part-{name}"));
     let part_run = RunDir::create(&part_dir).unwrap();
-    part_run.save_config(&tiny_train()).unwrap();
-    let mut first = PerceptionTrainer::new(tiny_train(), tiny_net(), Some(part_run)).unwrap();
+    part_run.save_config(&config).unwrap();
+    let mut first = PerceptionTrainer::new(config.clone(), tiny_net(), Some(part_run)).unwrap();
     assert_eq!(first.run(32, &stop).unwrap().env_steps, 32);
     drop(first);
     let mut second =
-        PerceptionTrainer::resume(tiny_train(), tiny_net(), RunDir::open(&part_dir).unwrap()).unwrap();
+        PerceptionTrainer::resume(config, tiny_net(), RunDir::open(&part_dir).unwrap()).unwrap();
     let resumed = second.run(u64::MAX, &stop).unwrap();
     assert_eq!(
         (
@@ -110,6 +127,7 @@ fn perception_resumed_at_a_segment_boundary_equals_the_uninterrupted_run() {
     let metrics = std::fs::read_to_string(whole_dir.join("metrics.jsonl")).unwrap();
     assert!(metrics.contains("loss_perception"), "{metrics}");
     assert!(whole_dir.join("model").join("weights.bpk").exists());
+    fingerprint(&whole.net())
 }
 
 #[test]
@@ -138,13 +156,23 @@ fn model_folder_round_trips_and_one_slot_at_a_time_equals_all_together() {
     let b = 3;
     let images: Vec<u8> = (0..b * IMAGE_BYTES).map(|i| (i * 11 % 256) as u8).collect();
     let poses = [[0.0, 0.0, 0.0], [1.5, -0.5, 1.0], [-3.0, 3.0, 3.0]];
+    // Each slot with cells hidden behind a wall ring of its own (occlusion).
+    let hidden: Vec<[bool; CELLS]> = poses
+        .iter()
+        .enumerate()
+        .map(|(i, &pose)| {
+            let walls = std::array::from_fn(|c| (c + i) % 7 == 0);
+            hidden_by_walls(pose, &walls)
+        })
+        .collect();
+    assert!(hidden.iter().all(|h| h.iter().any(|&x| x)));
     let per = CELLS * CHANNELS;
     let mut together: Vec<Vec<f32>> = (0..b).map(|_| net.initial_state()).collect();
     let mut est_together = Vec::new();
     for _ in 0..2 {
         let mut est = vec![0u8; b * per];
         let mut refs: Vec<&mut Vec<f32>> = together.iter_mut().collect();
-        net.step(&images, &poses, &mut refs, Decode::Consistent, &mut est)
+        net.step(&images, &poses, Some(&hidden), &mut refs, Decode::Consistent, &mut est)
             .unwrap();
         est_together.push(est);
     }
@@ -155,6 +183,7 @@ fn model_folder_round_trips_and_one_slot_at_a_time_equals_all_together() {
             net.step(
                 &images[i * IMAGE_BYTES..(i + 1) * IMAGE_BYTES],
                 &poses[i..i + 1],
+                Some(&hidden[i..i + 1]),
                 &mut [&mut alone],
                 Decode::Consistent,
                 &mut est,
@@ -174,6 +203,7 @@ fn model_folder_round_trips_and_one_slot_at_a_time_equals_all_together() {
         net.step(
             &images[..IMAGE_BYTES],
             &poses,
+            None,
             &mut [&mut net.initial_state()],
             Decode::Independent,
             &mut est
@@ -257,8 +287,7 @@ fn accuracy_measures_each_episode_once_at_step_100_or_its_end() {
     // 3 episodes on 2 slots: one slot runs out of episodes and replays one unrecorded.
     let report = perception_accuracy(
         &net,
-        Decode::Independent,
-        LookAround::NONE,
+        PerceptionActing::default(),
         &[Difficulty::Easy, Difficulty::Hard],
         3,
         130,
@@ -294,13 +323,22 @@ fn accuracy_measures_each_episode_once_at_step_100_or_its_end() {
                 d.at_step.cells_right[k],
                 "{ch:?}"
             );
+            // Misses are some of the wrong cells.
+            assert!(d.at_step.cells_missed[k] <= 3 * CELLS as u64 - d.at_step.cells_right[k]);
         }
+        // In sight is in view with no wall in between: fewer cells, as walls hide the
+        // padding behind the level's outer walls.
+        let sight = &d.at_step_by_sight;
+        assert_eq!(sight.seen + sight.unseen, v.seen + v.unseen);
+        assert!(sight.seen > 0 && sight.seen < v.seen, "{sight:?} {v:?}");
     }
     // Turning on the spot first shows perception more of the same hard levels by step 100.
     let looked = perception_accuracy(
         &net,
-        Decode::Independent,
-        LookAround::at_start(LookAround::ALL_ROUND),
+        PerceptionActing {
+            look_around: LookAround::at_start(LookAround::ALL_ROUND),
+            ..PerceptionActing::default()
+        },
         &[Difficulty::Hard],
         3,
         101,

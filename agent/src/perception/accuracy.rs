@@ -4,15 +4,20 @@
 //! step 100 of every episode (issue 13's protocol; at the episode's last step before its end
 //! when it ends sooner) and on every frame from step 100 on. At step 100 the cells are also
 //! split by whether they were ever in the camera's field of view on a frame perception read
-//! (occlusion aside): what was never in view can only be inferred, not seen.
+//! (occlusion aside), and by whether they were ever in sight (in view with no true wall in
+//! between): what was never in sight can only be inferred, not seen.
 
 use super::decode::Decode;
-use super::geometry::cells_in_view;
+use super::geometry::{cells_in_view, hidden_by_walls};
 use super::look_around::LookAround;
-use super::module::Perception;
+use super::module::{Perception, PerceptionActing};
 use super::net::{CELLS, PerceptionNet};
 use super::trainer::AccuracyCounts;
+use super::explore::{Explore, ExploringPlanner};
 use crate::classical::classical_agent;
+use crate::modular::ModularAgent;
+use crate::oracle::OraclePlanner;
+use crate::scripted::ScriptedController;
 use crate::error::{Error, Result};
 use crate::eval::{EvalConfig, Observed, eval_seed, run_episodes};
 use mujoban_levels::{CHANNELS, Channel, Difficulty};
@@ -21,8 +26,9 @@ use mujoban_sim::{EnvConfig, LevelSource, TimeLimit, VecEnv};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
-/// A comparison waiting to be committed: estimate, truth, and the cells seen by then.
-type Pending = (Vec<u8>, Vec<u8>, [bool; CELLS]);
+/// A comparison waiting to be committed: estimate, truth, and the cells in view and in sight
+/// by then.
+type Pending = (Vec<u8>, Vec<u8>, [bool; CELLS], [bool; CELLS]);
 
 /// The control step at which the headline accuracy is taken.
 pub const MEASURE_STEP: u32 = 100;
@@ -43,6 +49,10 @@ pub struct DifficultyAccuracy {
     /// The frames of `at_step`, cell by cell, split by whether the cell was in view on some
     /// frame perception read so far.
     pub at_step_by_view: ViewSplit,
+    /// The same frames split by whether the cell was in sight on some frame read so far: in
+    /// view with no wall of the true level in between ([`hidden_by_walls`]).
+    #[serde(default)]
+    pub at_step_by_sight: ViewSplit,
 }
 
 /// Per-cell accuracy split by whether the cell has been in view.
@@ -100,6 +110,12 @@ pub struct AccuracyReport {
     pub decode: Decode,
     /// When and how long the classical agent looked around.
     pub look_around: LookAround,
+    /// Whether perception read cells hidden behind its estimate's walls as out of view.
+    #[serde(default)]
+    pub occlusion: bool,
+    /// How much the classical agent explored first (over the true state's floor).
+    #[serde(default)]
+    pub explore: Explore,
     /// Episode limit, control steps.
     pub time_limit: u32,
     /// Wall-clock seconds.
@@ -107,14 +123,13 @@ pub struct AccuracyReport {
 }
 
 /// Plays `episodes` evaluation episodes (bit 63 seeds, as `mujoban eval`) of each difficulty
-/// with the classical agent (looking around as `look_around` says), each at most
-/// `time_limit` control steps, on `batch` slots, and measures `net`'s estimates read by
-/// `decode`; `progress` is called after each episode.
-#[allow(clippy::too_many_arguments)]
+/// with the classical agent (looking around as `acting.look_around` says, and exploring
+/// first as `acting.explore` says: the oracle planner then waits, see [`ExploringPlanner`]), each at most
+/// `time_limit` control steps, on `batch` slots, and measures `net`'s estimates, read as
+/// `acting` says (its decode rule and occlusion); `progress` is called after each episode.
 pub fn perception_accuracy(
     net: &PerceptionNet,
-    decode: Decode,
-    look_around: LookAround,
+    acting: PerceptionActing,
     difficulties: &[Difficulty],
     episodes: usize,
     time_limit: u32,
@@ -143,7 +158,8 @@ pub fn perception_accuracy(
         let seeds: Vec<u64> = (0..episodes)
             .map(|i| eval_seed(&eval, Some(difficulty), i))
             .collect();
-        let mut perception = Perception::new(net.clone(), decode);
+        let mut perception = Perception::new(net.clone(), acting.decode)
+            .with_occlusion(acting.occlusion);
         let mut result = DifficultyAccuracy {
             difficulty,
             episodes,
@@ -151,9 +167,12 @@ pub fn perception_accuracy(
             after: AccuracyCounts::default(),
             ended_early: 0,
             at_step_by_view: ViewSplit::default(),
+            at_step_by_sight: ViewSplit::default(),
         };
-        // Per slot, the cells in view on some frame perception read this episode.
+        // Per slot, the cells in view (and those in sight) on some frame perception read this
+        // episode.
         let mut seen: Vec<[bool; CELLS]> = vec![[false; CELLS]; slots];
+        let mut sighted: Vec<[bool; CELLS]> = vec![[false; CELLS]; slots];
         // The latest comparison per slot (and the cells seen by then), committed at step 100
         // or at the episode's end.
         let mut latest: Vec<Option<Pending>> = vec![None; slots];
@@ -168,9 +187,10 @@ pub fn perception_accuracy(
                 if o.batch.is_last(i) {
                     // (A slot with no episode left to play replays one unrecorded, its step
                     // count held at 0: it is not measured.)
-                    if let Some((est, truth, was)) = latest[i].take().filter(|_| step > 0) {
+                    if let Some((est, truth, was, sight)) = latest[i].take().filter(|_| step > 0) {
                         result.at_step.add(&est, &truth);
                         result.at_step_by_view.add(&est, &truth, &was);
+                        result.at_step_by_sight.add(&est, &truth, &sight);
                         result.ended_early += 1;
                     }
                     continue;
@@ -178,29 +198,44 @@ pub fn perception_accuracy(
                 if o.batch.is_first(i) {
                     latest[i] = None;
                     seen[i] = [false; CELLS];
+                    sighted[i] = [false; CELLS];
                 }
+                let truth = o.batch.slot(i).abstract_state;
                 if perception.read_frame(i) {
-                    let view = cells_in_view(*o.batch.slot(i).pose);
-                    for (s, v) in seen[i].iter_mut().zip(view) {
-                        *s |= v;
+                    let pose = *o.batch.slot(i).pose;
+                    let view = cells_in_view(pose);
+                    let walls = std::array::from_fn(|c| truth[c * CHANNELS + Channel::Wall.index()] != 0);
+                    let hidden = hidden_by_walls(pose, &walls);
+                    for c in 0..CELLS {
+                        seen[i][c] |= view[c];
+                        sighted[i][c] |= view[c] && !hidden[c];
                     }
                 }
                 let est = perception.estimate(i).expect("observed above");
-                let truth = o.batch.slot(i).abstract_state;
                 if step < MEASURE_STEP {
-                    latest[i] = Some((est.to_vec(), truth.to_vec(), seen[i]));
+                    latest[i] = Some((est.to_vec(), truth.to_vec(), seen[i], sighted[i]));
                 } else {
                     if step == MEASURE_STEP {
                         latest[i] = None;
                         result.at_step.add(est, truth);
                         result.at_step_by_view.add(est, truth, &seen[i]);
+                        result.at_step_by_sight.add(est, truth, &sighted[i]);
                     }
                     result.after.add(est, truth);
                 }
             }
             Ok(())
         };
-        let mut agent = classical_agent().with_look_around(look_around);
+        let explore = acting.explore;
+        let mut agent = match explore.moves {
+            0 => classical_agent(),
+            _ => ModularAgent::new(
+                "true/oracle/scripted, exploring first",
+                Box::new(move || Box::new(ExploringPlanner::new(Box::new(OraclePlanner::default()), explore))),
+                Box::new(|| Box::new(ScriptedController::default())),
+            ),
+        }
+        .with_look_around(acting.look_around);
         let run = run_episodes(
             env,
             &mut agent,
@@ -217,8 +252,10 @@ pub fn perception_accuracy(
     }
     Ok(AccuracyReport {
         difficulties: out,
-        decode,
-        look_around,
+        decode: acting.decode,
+        look_around: acting.look_around,
+        occlusion: acting.occlusion,
+        explore: acting.explore,
         time_limit,
         wall_seconds: t0.elapsed().as_secs_f64(),
     })
@@ -242,12 +279,21 @@ impl AccuracyReport {
         };
         let header = "| difficulty | frames | walls (per cell) | targets (per cell) | boxes (per cell) | walker's cell | whole state exact |\n|---|---|---|---|---|---|---|\n";
         let mut s = format!(
-            "Perception on evaluation seeds, the classical agent driving{}, logits read by the `{}` rule; episodes of at most {} control steps; {:.1} s wall. {CELLS} cells x {CHANNELS} layers per state.\n\n",
+            "Perception on evaluation seeds, the classical agent driving{}{}, logits read by the `{}` rule{}; episodes of at most {} control steps; {:.1} s wall. {CELLS} cells x {CHANNELS} layers per state.\n\n",
             match self.look_around.steps {
                 0 => String::new(),
                 _ => format!(" ({})", self.look_around),
             },
+            match self.explore.moves {
+                0 => String::new(),
+                m => format!(", first spending up to {m} instructions walking to floor of the true level it has not been near"),
+            },
             self.decode,
+            if self.occlusion {
+                ", cells hidden behind the estimate's walls read as out of view"
+            } else {
+                ""
+            },
             self.time_limit,
             self.wall_seconds
         );
@@ -262,20 +308,51 @@ impl AccuracyReport {
             s.push_str(&row(d, &d.after));
         }
         s.push_str(&format!(
-            "\nAt step {MEASURE_STEP}, cells that had been in the field of view on a frame perception read (occlusion aside) and cells that had not:\n\n| difficulty | cells seen | walls (seen / unseen) | targets (seen / unseen) | boxes (seen / unseen) |\n|---|---|---|---|---|\n"
+            "\nAt step {MEASURE_STEP}, the wrong cells of each layer as misses (something there, read as empty) + false alarms (read where nothing is), shares of all cells:\n\n| difficulty | walls | targets | boxes |\n|---|---|---|---|\n"
         ));
         for d in &self.difficulties {
-            let v = &d.at_step_by_view;
-            let pair =
-                |ch: Channel| format!("{} / {}", pct(v.accuracy(ch, true)), pct(v.accuracy(ch, false)));
+            let a = &d.at_step;
+            let split = |ch: Channel| match (a.cell_accuracy(ch), a.missed_share(ch)) {
+                (Some(right), Some(missed)) => {
+                    format!("{:.2}% + {:.2}%", 100.0 * missed, 100.0 * (1.0 - right - missed))
+                }
+                _ => "-".to_string(),
+            };
             s.push_str(&format!(
-                "| {} | {} | {} | {} | {} |\n",
+                "| {} | {} | {} | {} |\n",
                 d.difficulty,
-                pct(v.seen_share()),
-                pair(Channel::Wall),
-                pair(Channel::Target),
-                pair(Channel::Box),
+                split(Channel::Wall),
+                split(Channel::Target),
+                split(Channel::Box)
             ));
+        }
+        let splits: [(&str, fn(&DifficultyAccuracy) -> &ViewSplit); 2] = [
+            (
+                "in the field of view on a frame perception read (occlusion aside)",
+                |d| &d.at_step_by_view,
+            ),
+            (
+                "in sight on a frame perception read (in view, no wall of the true level in between)",
+                |d| &d.at_step_by_sight,
+            ),
+        ];
+        for (what, split) in splits {
+            s.push_str(&format!(
+                "\nAt step {MEASURE_STEP}, cells that had been {what} and cells that had not:\n\n| difficulty | cells seen | walls (seen / unseen) | targets (seen / unseen) | boxes (seen / unseen) |\n|---|---|---|---|---|\n"
+            ));
+            for d in &self.difficulties {
+                let v = split(d);
+                let pair =
+                    |ch: Channel| format!("{} / {}", pct(v.accuracy(ch, true)), pct(v.accuracy(ch, false)));
+                s.push_str(&format!(
+                    "| {} | {} | {} | {} | {} |\n",
+                    d.difficulty,
+                    pct(v.seen_share()),
+                    pair(Channel::Wall),
+                    pair(Channel::Target),
+                    pair(Channel::Box),
+                ));
+            }
         }
         let early: Vec<String> = self
             .difficulties

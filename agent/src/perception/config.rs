@@ -53,6 +53,10 @@ pub struct PerceptionTrainConfig {
     /// run's `[task.net]` (default none). The optimiser and the counters start fresh: this
     /// continues training a network, not a run (that is `--resume`).
     pub init: Option<PathBuf>,
+    /// Whether a cell that the walls of the network's own previous estimate (read by the
+    /// independent rule) hide from the camera is given as out of view, as an agent whose
+    /// perception `acting.toml` sets `occlusion` reads it (default false).
+    pub occlusion: bool,
 }
 
 impl Default for PerceptionTrainConfig {
@@ -74,6 +78,7 @@ impl Default for PerceptionTrainConfig {
             keep_checkpoints: 2,
             progress: true,
             init: None,
+            occlusion: false,
         }
     }
 }

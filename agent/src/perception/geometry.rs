@@ -15,9 +15,9 @@ use mujoban_render::camera::{project_to_pixel, projection_matrix, view_matrix};
 use mujoban_sim::Camera;
 use mujoban_sim::config::ARENA_SIZE;
 use mujoban_sim::egocentric_camera;
-use mujoban_sim::glam::{Mat4, Vec3};
-use mujoban_sim::walker::BALL_RADIUS;
-use mujoban_sim::world::cell_centre;
+use mujoban_sim::glam::{Mat4, Vec2, Vec3};
+use mujoban_sim::walker::{BALL_RADIUS, CAMERA_HEIGHT};
+use mujoban_sim::world::{WALL_HEIGHT, cell_centre, world_to_cell};
 
 /// Heights at which a cell's centre is sampled in the frame, metres.
 pub const SAMPLE_HEIGHTS: [f32; 3] = [0.02, 0.15, 0.7];
@@ -55,13 +55,16 @@ pub struct CellGeometry {
 }
 
 /// The geometry of `poses` (`[x, y, yaw]`) for a feature map of `feature_size`, with the
-/// colour samples from `images` (`[B, 64, 64, 3]` bytes, one frame per pose).
+/// colour samples from `images` (`[B, 64, 64, 3]` bytes, one frame per pose). With `hidden`
+/// (one mask per pose, e.g. [`hidden_by_walls`] of the current estimate), a hidden cell is
+/// given as out of view: no in-view flag, no colour samples, no attention prior.
 ///
 /// # Panics
-/// If `images` does not hold one 64x64 RGB frame per pose.
+/// If `images` does not hold one 64x64 RGB frame per pose, or `hidden` one mask per pose.
 pub fn cell_geometry(
     poses: &[[f32; 3]],
     images: &[u8],
+    hidden: Option<&[[bool; CELLS]]>,
     feature_size: [usize; 2],
     device: &Device,
 ) -> CellGeometry {
@@ -88,6 +91,9 @@ pub fn cell_geometry(
     let mut features = vec![0.0f32; b * CELL_FEATURES * CELLS];
     let mut prior = vec![0.0f32; b * CELLS * h * w];
     let size = IMAGE_SIZE as u32;
+    if let Some(hidden) = hidden {
+        assert_eq!(hidden.len(), b, "one hidden-cell mask per pose");
+    }
     for (i, &[px, py, yaw]) in poses.iter().enumerate() {
         let (camera, view_proj) = camera_of(px, py, yaw);
         let at = |f: usize, k: usize| (i * CELL_FEATURES + f) * CELLS + k;
@@ -95,6 +101,9 @@ pub fn cell_geometry(
             features[at(0, k)] = rel[(i * CELLS + k) * 2];
             features[at(1, k)] = rel[(i * CELLS + k) * 2 + 1];
             features[at(TENT, k)] = (1.0 - (cx - px).abs()).max(0.0) * (1.0 - (cy - py).abs()).max(0.0);
+            if hidden.is_some_and(|h| h[i][k]) {
+                continue;
+            }
             let image = &images[i * frame..(i + 1) * frame];
             for (j, &z) in SAMPLE_HEIGHTS.iter().enumerate() {
                 let point = Vec3::new(cx, cy, z);
@@ -186,6 +195,45 @@ pub fn cells_in_view(pose: [f32; 3]) -> [bool; CELLS] {
     })
 }
 
+/// Half-width of the square a wall cell blocks sight through, metres (a little inside the
+/// cell's 0.5, so a line of sight that grazes a wall's corner stays clear).
+const BLOCKING_HALF_WIDTH: f32 = 0.48;
+
+/// Spacing of the points a line of sight is tested at, metres.
+const SIGHT_STEP: f32 = 0.05;
+
+/// Which of the [`CELLS`] cells the walls `walls` (one flag per cell, row-major) hide from
+/// the egocentric camera of pose `[x, y, yaw]`: the straight line from the camera to the
+/// cell's centre crosses another wall cell. Walls ([`WALL_HEIGHT`]) rise above the camera
+/// ([`CAMERA_HEIGHT`]) and every sample height, so a wall in between hides a cell whole;
+/// boxes are lower and are not counted. The field of view is not considered
+/// ([`cells_in_view`] is).
+pub fn hidden_by_walls(pose: [f32; 3], walls: &[bool; CELLS]) -> [bool; CELLS] {
+    const _: () = assert!(WALL_HEIGHT > CAMERA_HEIGHT);
+    let [px, py, yaw] = pose;
+    let camera = egocentric_camera(Vec3::new(px, py, BALL_RADIUS), yaw).position;
+    let n = ARENA_SIZE;
+    let blocks = |x: f32, y: f32, own: usize| {
+        world_to_cell(Vec2::new(x, y), n, n).is_some_and(|(r, c)| {
+            let k = r * n + c;
+            let centre = cell_centre(r, c, n, n);
+            k != own
+                && walls[k]
+                && (x - centre.x).abs() <= BLOCKING_HALF_WIDTH
+                && (y - centre.y).abs() <= BLOCKING_HALF_WIDTH
+        })
+    };
+    std::array::from_fn(|k| {
+        let c = cell_centre(k / n, k % n, n, n);
+        let (dx, dy) = (c.x - camera.x, c.y - camera.y);
+        let steps = ((dx * dx + dy * dy).sqrt() / SIGHT_STEP).ceil() as usize;
+        (1..steps).any(|s| {
+            let t = s as f32 / steps as f32;
+            blocks(camera.x + t * dx, camera.y + t * dy, k)
+        })
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -202,7 +250,7 @@ mod tests {
         let image: Vec<u8> = (0..64 * 64)
             .flat_map(|p| [(p % 64 * 4) as u8, 100, 200])
             .collect();
-        let g = cell_geometry(&[[c.x, c.y, 0.0]], &image, [8, 8], &device);
+        let g = cell_geometry(&[[c.x, c.y, 0.0]], &image, None, [8, 8], &device);
         let f = values(g.features);
         let prior = values(g.prior);
         let n = ARENA_SIZE;
@@ -232,5 +280,27 @@ mod tests {
         assert!(best / 8 >= 4, "row {}", best / 8);
         let behind = 5 * n + 3;
         assert!(prior[behind * 64..(behind + 1) * 64].iter().all(|&x| x == 0.0));
+    }
+
+    #[test]
+    fn a_wall_hides_the_cells_behind_it_not_itself_nor_the_cells_beside_the_walker() {
+        let n = ARENA_SIZE;
+        // Walker on the centre of cell (5, 5), facing east; a wall one cell east.
+        let c = cell_centre(5, 5, n, n);
+        let mut walls = [false; CELLS];
+        walls[5 * n + 6] = true;
+        let hidden = hidden_by_walls([c.x, c.y, 0.0], &walls);
+        assert!(!hidden[5 * n + 6], "the wall itself is seen");
+        assert!(hidden[5 * n + 7] && hidden[5 * n + 9], "the row behind it is hidden");
+        assert!(!hidden[5 * n + 4] && !hidden[3 * n + 5] && !hidden[7 * n + 6]);
+        assert!(hidden[6 * n + 8], "a ray through the wall at an angle");
+        assert!(hidden_by_walls([c.x, c.y, 0.0], &[false; CELLS]).iter().all(|&h| !h));
+        // A hidden cell is given as out of view.
+        let image = vec![128u8; 64 * 64 * 3];
+        let g = cell_geometry(&[[c.x, c.y, 0.0]], &image, Some(&[hidden]), [8, 8], &Device::flex());
+        let f = values(g.features);
+        assert_eq!(f[IN_VIEW * CELLS + 5 * n + 7], 0.0);
+        assert_eq!(f[IN_VIEW * CELLS + 5 * n + 6], 1.0);
+        assert_eq!(f[4 * CELLS + 5 * n + 7], 0.0, "no colour sample of a hidden cell");
     }
 }

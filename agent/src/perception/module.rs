@@ -5,10 +5,12 @@
 //! ([`PerceptionActing`], its `acting.toml`), and so is whether the agent first looks around.
 
 use super::decode::Decode;
+use super::geometry::hidden_by_walls;
+use super::explore::Explore;
 use super::look_around::LookAround;
 use super::net::{CELLS, IMAGE_BYTES, PerceptionNet};
 use crate::error::{Error, Result};
-use mujoban_levels::CHANNELS;
+use mujoban_levels::{CHANNELS, Channel};
 use mujoban_sim::Batch;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -22,6 +24,13 @@ pub struct PerceptionActing {
     /// When the agent turns on the spot before it plans on this module's estimate (default
     /// none; see [`LookAround`]).
     pub look_around: LookAround,
+    /// Whether a cell that the walls of the current estimate hide from the camera is read as
+    /// out of view (default `false`; see [`hidden_by_walls`]): the frame then shows the
+    /// wall in front, not the cell.
+    pub occlusion: bool,
+    /// How much the agent carrying this module explores before its planner plans (default
+    /// none; see [`Explore`]).
+    pub explore: Explore,
 }
 
 impl PerceptionActing {
@@ -45,6 +54,8 @@ pub struct Perception {
     net: PerceptionNet,
     decode: Decode,
     look_around: LookAround,
+    occlusion: bool,
+    explore: Explore,
     slots: Vec<SlotBelief>,
 }
 
@@ -56,8 +67,17 @@ impl Perception {
             net,
             decode,
             look_around: LookAround::NONE,
+            occlusion: false,
+            explore: Explore::default(),
             slots: Vec::new(),
         }
+    }
+
+    /// The same module, reading cells hidden behind its estimate's walls as out of view when
+    /// `occlusion` is set (see [`PerceptionActing::occlusion`]).
+    pub fn with_occlusion(mut self, occlusion: bool) -> Perception {
+        self.occlusion = occlusion;
+        self
     }
 
     /// The same module, asking the agent that carries it to look around as `look_around`
@@ -78,7 +98,10 @@ impl Perception {
             });
         }
         let acting = PerceptionActing::load(dir)?;
-        Ok(Perception::new(PerceptionNet::load(dir)?, acting.decode).with_look_around(acting.look_around))
+        Ok(Perception::new(PerceptionNet::load(dir)?, acting.decode)
+            .with_look_around(acting.look_around)
+            .with_occlusion(acting.occlusion)
+            .with_explore(acting.explore))
     }
 
     /// Advances every slot's belief by `batch`: a slot starting an episode forgets the last
@@ -106,6 +129,7 @@ impl Perception {
         for (i, s) in self.slots.iter_mut().enumerate() {
             if batch.is_first(i) {
                 s.state.fill(0.0);
+                s.estimate.fill(0);
                 s.steps = 0;
             }
             s.read = !batch.is_last(i) && s.steps.is_multiple_of(skip);
@@ -128,9 +152,25 @@ impl Perception {
             .iter()
             .map(|&i| std::mem::take(&mut self.slots[i].state))
             .collect();
+        let hidden: Option<Vec<[bool; CELLS]>> = self.occlusion.then(|| {
+            due.iter()
+                .zip(&poses)
+                .map(|(&i, &pose)| {
+                    let estimate = &self.slots[i].estimate;
+                    let walls = std::array::from_fn(|c| estimate[c * CHANNELS + Channel::Wall.index()] != 0);
+                    hidden_by_walls(pose, &walls)
+                })
+                .collect()
+        });
         let mut refs: Vec<&mut Vec<f32>> = states.iter_mut().collect();
-        self.net
-            .step(&images, &poses, &mut refs, self.decode, &mut estimates)?;
+        self.net.step(
+            &images,
+            &poses,
+            hidden.as_deref(),
+            &mut refs,
+            self.decode,
+            &mut estimates,
+        )?;
         let per = CELLS * CHANNELS;
         for (k, (&i, state)) in due.iter().zip(states).enumerate() {
             let s = &mut self.slots[i];
@@ -148,6 +188,22 @@ impl Perception {
     /// The rule that reads the network's logits.
     pub fn decode(&self) -> Decode {
         self.decode
+    }
+
+    /// The same module, asking the agent that carries it to explore as `explore` says.
+    pub fn with_explore(mut self, explore: Explore) -> Perception {
+        self.explore = explore;
+        self
+    }
+
+    /// How much the agent carrying this module explores before it plans.
+    pub fn explore(&self) -> Explore {
+        self.explore
+    }
+
+    /// Whether cells hidden behind the estimate's walls are read as out of view.
+    pub fn occlusion(&self) -> bool {
+        self.occlusion
     }
 
     /// When and how long the agent carrying this module looks around.

@@ -323,9 +323,16 @@ impl PerceptionModel {
 
 impl PerceptionNetConfig {
     /// The per-cell inputs of frames `images` (`[B, 64, 64, 3]` bytes) seen from `poses`
-    /// for this network's feature map.
-    pub fn geometry(&self, poses: &[[f32; 3]], images: &[u8], device: &Device) -> CellGeometry {
-        cell_geometry(poses, images, self.encoder().feature_size(), device)
+    /// for this network's feature map, the cells `hidden` marks (one mask per pose) given
+    /// as out of view.
+    pub fn geometry(
+        &self,
+        poses: &[[f32; 3]],
+        images: &[u8],
+        hidden: Option<&[[bool; CELLS]]>,
+        device: &Device,
+    ) -> CellGeometry {
+        cell_geometry(poses, images, hidden, self.encoder().feature_size(), device)
     }
 }
 
@@ -438,32 +445,40 @@ impl PerceptionNet {
         vec![0.0; self.config.state_len()]
     }
 
-    /// One step for `states.len()` slots: `images_u8` `[B, 64, 64, 3]` bytes and `poses`;
-    /// each slot's state is advanced in place and its estimate, read from the logits by
-    /// `decode`, written to `estimates` (`[B, 10, 10, CHANNELS]` bytes).
+    /// One step for `states.len()` slots: `images_u8` `[B, 64, 64, 3]` bytes and `poses`,
+    /// with `hidden` (one mask per slot) the cells read as out of view; each slot's state is
+    /// advanced in place and its estimate, read from the logits by `decode`, written to
+    /// `estimates` (`[B, 10, 10, CHANNELS]` bytes).
+    #[allow(clippy::too_many_arguments)]
     pub fn step(
         &self,
         images_u8: &[u8],
         poses: &[[f32; 3]],
+        hidden: Option<&[[bool; CELLS]]>,
         states: &mut [&mut Vec<f32>],
         decode: Decode,
         estimates: &mut [u8],
     ) -> Result<()> {
         let b = states.len();
-        if images_u8.len() != b * IMAGE_BYTES || poses.len() != b || estimates.len() != b * CELLS * CHANNELS {
+        if images_u8.len() != b * IMAGE_BYTES
+            || poses.len() != b
+            || estimates.len() != b * CELLS * CHANNELS
+            || hidden.is_some_and(|h| h.len() != b)
+        {
             return Err(Error::Config(format!(
-                "perception step: {b} slots need {} image bytes, {b} poses and {} estimate bytes; got {}, {} and {}",
+                "perception step: {b} slots need {} image bytes, {b} poses, {} estimate bytes and, if any, {b} hidden-cell masks; got {}, {}, {} and {}",
                 b * IMAGE_BYTES,
                 b * CELLS * CHANNELS,
                 images_u8.len(),
                 poses.len(),
-                estimates.len()
+                estimates.len(),
+                hidden.map_or(0, |h| h.len())
             )));
         }
         let refs: Vec<&[f32]> = states.iter().map(|s| s.as_slice()).collect();
         let state = state_tensor(&refs, &self.config, &self.device);
         let x = images(images_u8, b, IMAGE_SIZE, IMAGE_SIZE, &self.device)?;
-        let geometry = self.config.geometry(poses, images_u8, &self.device);
+        let geometry = self.config.geometry(poses, images_u8, hidden, &self.device);
         let (logits, next) = self.model.step(x, geometry, state);
         let l = logits.into_data().try_to_vec::<f32>().expect("float logits");
         decode.apply(&l, estimates);
@@ -516,7 +531,7 @@ mod tests {
                 let images =
                     Tensor::<4>::random([2, 3, IMAGE_SIZE, IMAGE_SIZE], Distribution::Default, &device);
                 let bytes: Vec<u8> = (0..2 * IMAGE_BYTES).map(|i| (i * 31 % 256) as u8).collect();
-                let (logits, next) = model.step(images, config.geometry(&poses, &bytes, &device), state);
+                let (logits, next) = model.step(images, config.geometry(&poses, &bytes, None, &device), state);
                 state = next;
                 let l = logits.powf_scalar(2.0).sum();
                 loss = Some(match loss {
@@ -554,7 +569,7 @@ mod tests {
         ));
         let c = mujoban_sim::world::cell_centre(5, 5, n, n);
         let bytes: Vec<u8> = (0..IMAGE_BYTES).map(|i| (i * 31 % 256) as u8).collect();
-        let geometry = config.geometry(&[[c.x, c.y, 0.0]], &bytes, &device);
+        let geometry = config.geometry(&[[c.x, c.y, 0.0]], &bytes, None, &device);
         let in_view = geometry.features.clone().into_data().try_to_vec::<f32>().unwrap()
             [IN_VIEW * CELLS..(IN_VIEW + 1) * CELLS]
             .to_vec();

@@ -21,7 +21,7 @@
 
 use super::config::PerceptionTrainConfig;
 use super::decode::Decode;
-use super::geometry::IN_VIEW;
+use super::geometry::{IN_VIEW, hidden_by_walls};
 use super::net::{
     CELLS, IMAGE_BYTES, IMAGE_SIZE, PerceptionModel, PerceptionNet, PerceptionNetConfig, PerceptionState,
     init_model,
@@ -75,6 +75,10 @@ pub struct AccuracyCounts {
     pub agent_right: u64,
     /// Frames with the whole abstract state right.
     pub exact: u64,
+    /// Cells wrong per layer because the estimate misses what is there (truth 1, estimate
+    /// 0); the other wrong cells are false alarms.
+    #[serde(default)]
+    pub cells_missed: [u64; CHANNELS],
 }
 
 impl AccuracyCounts {
@@ -82,9 +86,9 @@ impl AccuracyCounts {
     pub fn add(&mut self, estimate: &[u8], truth: &[u8]) {
         self.frames += 1;
         for ch in 0..CHANNELS {
-            self.cells_right[ch] += (0..CELLS)
-                .filter(|&c| estimate[c * CHANNELS + ch] == truth[c * CHANNELS + ch])
-                .count() as u64;
+            let at = |c: usize| (estimate[c * CHANNELS + ch], truth[c * CHANNELS + ch]);
+            self.cells_right[ch] += (0..CELLS).filter(|&c| at(c).0 == at(c).1).count() as u64;
+            self.cells_missed[ch] += (0..CELLS).filter(|&c| at(c) == (0, 1)).count() as u64;
         }
         let p = Channel::Player.index();
         self.agent_right += (0..CELLS).all(|c| estimate[c * CHANNELS + p] == truth[c * CHANNELS + p]) as u64;
@@ -94,6 +98,13 @@ impl AccuracyCounts {
     /// Share of cells right in layer `ch` over the scored frames (`None` before any).
     pub fn cell_accuracy(&self, ch: Channel) -> Option<f64> {
         (self.frames > 0).then(|| self.cells_right[ch.index()] as f64 / (self.frames * CELLS as u64) as f64)
+    }
+
+    /// Share of cells of layer `ch` read as empty where the layer has something (of all
+    /// the layer's cells over the scored frames; the rest of the wrong ones are false
+    /// alarms).
+    pub fn missed_share(&self, ch: Channel) -> Option<f64> {
+        (self.frames > 0).then(|| self.cells_missed[ch.index()] as f64 / (self.frames * CELLS as u64) as f64)
     }
 
     /// Share of scored frames with the walker's cell right.
@@ -154,6 +165,8 @@ pub struct PerceptionTrainer {
     env: InstructionEnv<PixelVecEnv>,
     slots: Vec<Slot>,
     belief: Option<PerceptionState>,
+    /// Per slot, the walls of the network's last estimate (for `config.occlusion`).
+    walls: Vec<[bool; CELLS]>,
     counters: PerceptionCounters,
     window: Window,
     log: RunLog,
@@ -208,6 +221,7 @@ impl PerceptionTrainer {
         let mut t = PerceptionTrainer {
             rng: SeededRng::new(config.seed ^ 0x9e_4ce7),
             env,
+            walls: vec![[false; CELLS]; config.envs],
             slots,
             belief: None,
             counters: PerceptionCounters::default(),
@@ -431,7 +445,18 @@ impl PerceptionTrainer {
             state = state.scale(keep);
             let frames = &chunk.images[k * b * IMAGE_BYTES..(k + 1) * b * IMAGE_BYTES];
             let x = images(frames, b, IMAGE_SIZE, IMAGE_SIZE, d)?;
-            let geometry = self.net_config.geometry(&chunk.poses[rows.clone()], frames, d);
+            let poses = &chunk.poses[rows.clone()];
+            let hidden: Option<Vec<[bool; CELLS]>> = self.config.occlusion.then(|| {
+                (0..b)
+                    .map(|i| {
+                        if chunk.starts[k * b + i] > 0.0 {
+                            self.walls[i] = [false; CELLS];
+                        }
+                        hidden_by_walls(poses[i], &self.walls[i])
+                    })
+                    .collect()
+            });
+            let geometry = self.net_config.geometry(poses, frames, hidden.as_deref(), d);
             let n = mujoban_sim::config::ARENA_SIZE;
             let in_view = geometry
                 .features
@@ -476,6 +501,10 @@ impl PerceptionTrainer {
             // Accuracy on scored frames, before learning from them.
             let values = l.into_data().try_to_vec::<f32>().expect("float logits");
             Decode::Independent.apply(&values, &mut estimates);
+            for (i, walls) in self.walls.iter_mut().enumerate() {
+                let est = &estimates[i * CELLS * CHANNELS..(i + 1) * CELLS * CHANNELS];
+                *walls = std::array::from_fn(|c| est[c * CHANNELS + Channel::Wall.index()] != 0);
+            }
             for i in 0..b {
                 if chunk.scored[k * b + i] {
                     let per = CELLS * CHANNELS;

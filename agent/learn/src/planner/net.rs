@@ -1,7 +1,8 @@
 //! The learned planner's network as a deployable module: a [`Drc`] with its config, saved as a
 //! folder (`net.toml` + `weights.bpk`) and acting greedily on batches of abstract states.
 
-use crate::error::Result;
+use super::symmetry::Symmetry;
+use crate::error::{Error, Result};
 use crate::nn::input::abstract_states;
 use crate::nn::{Drc, DrcConfig};
 use burn::module::Module;
@@ -20,6 +21,8 @@ pub struct PlannerNet {
     config: DrcConfig,
     drc: Drc,
     device: Device,
+    /// Whether [`PlannerNet::heads`] averages over the grid's symmetries.
+    average_symmetries: bool,
 }
 
 impl PlannerNet {
@@ -29,7 +32,24 @@ impl PlannerNet {
             config,
             drc: drc.valid(),
             device: Device::flex(),
+            average_symmetries: false,
         }
+    }
+
+    /// The same network, its outputs averaged over the eight symmetries of the grid when
+    /// `on` (quarter turns and mirror images: the state is read through each, and the
+    /// logits, mapped back to the state's actions, are averaged; eight forward passes per
+    /// state). Sokoban's rules do not change under the symmetries and training draws one at
+    /// random per sample, so each view is as valid as the state itself; averaging is
+    /// test-time augmentation of one network, not a search, and not in the paper.
+    pub fn with_symmetries_averaged(mut self, on: bool) -> PlannerNet {
+        self.average_symmetries = on;
+        self
+    }
+
+    /// Whether the outputs are averaged over the grid's symmetries.
+    pub fn averages_symmetries(&self) -> bool {
+        self.average_symmetries
     }
 
     /// The policy of a DRC MPO learner (`policy`, of shape `config`) as a planner.
@@ -63,7 +83,12 @@ impl PlannerNet {
         let config: DrcConfig = crate::run::load_config(dir)?;
         let device = Device::flex();
         let drc = crate::run::load_weights(dir, config.init(&device)?)?;
-        Ok(PlannerNet { config, drc, device })
+        Ok(PlannerNet {
+            config,
+            drc,
+            device,
+            average_symmetries: false,
+        })
     }
 
     /// Writes `net.toml` and `weights.bpk` into `dir` (created if missing), each atomically.
@@ -80,6 +105,59 @@ impl PlannerNet {
     /// Policy logits and, if the network has a dead head, its deadlock logits, both flattened
     /// `[B * 5]` in `Action::ALL` order (see [`PlannerNet::logits`]).
     pub fn heads(&self, states: &[u8], batch: usize) -> Result<(Vec<f32>, Option<Vec<f32>>)> {
+        if self.average_symmetries {
+            self.symmetric_heads(states, batch)
+        } else {
+            self.plain_heads(states, batch)
+        }
+    }
+
+    /// [`PlannerNet::heads`] averaged over the eight symmetries of the grid: each state is
+    /// read through every [`Symmetry`], and each image's logits are mapped back to the
+    /// state's actions before the mean (of the policy logits, and of the deadlock logits).
+    fn symmetric_heads(&self, states: &[u8], batch: usize) -> Result<(Vec<f32>, Option<Vec<f32>>)> {
+        let [h, w] = self.config.grid;
+        if h != w {
+            return Err(Error::Config {
+                field: "drc.grid",
+                value: format!("{h}x{w}"),
+                reason: "averaging over the grid's symmetries needs a square grid",
+            });
+        }
+        let per = h * w * self.config.input_channels;
+        if states.len() != batch * per {
+            return Err(Error::Shape {
+                what: "planner states",
+                expected: format!("{batch} x {per} bytes"),
+                actual: format!("{} bytes", states.len()),
+            });
+        }
+        let views = Symmetry::ALL.len();
+        let mut images = vec![0u8; views * states.len()];
+        for (k, s) in Symmetry::ALL.iter().enumerate() {
+            for i in 0..batch {
+                let at = (k * batch + i) * per;
+                s.state(h, &states[i * per..(i + 1) * per], &mut images[at..at + per]);
+            }
+        }
+        let (l, d) = self.plain_heads(&images, views * batch)?;
+        let back = |x: &[f32]| {
+            let mut out = vec![0.0f32; batch * Action::COUNT];
+            for (k, s) in Symmetry::ALL.iter().enumerate() {
+                for i in 0..batch {
+                    let row = &x[(k * batch + i) * Action::COUNT..(k * batch + i + 1) * Action::COUNT];
+                    for a in Action::ALL {
+                        out[i * Action::COUNT + a.index()] += row[s.action(a).index()] / views as f32;
+                    }
+                }
+            }
+            out
+        };
+        Ok((back(&l), d.as_deref().map(back)))
+    }
+
+    /// The heads of the network as it is, one forward pass.
+    fn plain_heads(&self, states: &[u8], batch: usize) -> Result<(Vec<f32>, Option<Vec<f32>>)> {
         let [h, w] = self.config.grid;
         let x = abstract_states(states, batch, h, w, &self.device)?;
         let out = self.drc.forward(x);
@@ -293,5 +371,45 @@ mod tests {
             Action::North,
             "every move leads back: Legal's choice"
         );
+    }
+
+    #[test]
+    fn averaged_heads_are_equivariant_and_differ_from_one_view() {
+        // An untrained network is not symmetric, so one view differs from the average; the
+        // average read through a symmetry is the average of the image, action for action.
+        let config = DrcConfig {
+            encoder: vec![8, 8],
+            hidden: 8,
+            depth: 1,
+            ticks: 2,
+            fc: 32,
+            dead_head: true,
+            ..DrcConfig::default()
+        };
+        let plain = PlannerNet::init(config, 3).unwrap();
+        let net = plain.clone().with_symmetries_averaged(true);
+        assert!(net.averages_symmetries() && !plain.averages_symmetries());
+        let level = mujoban_levels::generator::generate(mujoban_levels::Difficulty::Hard, 9)
+            .unwrap()
+            .padded(10, 10)
+            .unwrap();
+        let mut x = vec![0u8; 10 * 10 * mujoban_levels::encoding::CHANNELS];
+        mujoban_levels::encoding::encode(level.grid(), level.state(), &mut x);
+        let (avg, avg_dead) = net.heads(&x, 1).unwrap();
+        let (one, _) = plain.heads(&x, 1).unwrap();
+        assert!(avg.iter().zip(&one).any(|(a, b)| (a - b).abs() > 1e-4), "{avg:?} {one:?}");
+        let avg_dead = avg_dead.expect("a dead head");
+        for s in Symmetry::ALL {
+            let mut image = vec![0u8; x.len()];
+            s.state(10, &x, &mut image);
+            let (l, d) = net.heads(&image, 1).unwrap();
+            let d = d.unwrap();
+            for a in Action::ALL {
+                let b = s.action(a).index();
+                assert!((l[b] - avg[a.index()]).abs() < 1e-4, "{s:?} {a:?}");
+                assert!((d[b] - avg_dead[a.index()]).abs() < 1e-4, "{s:?} {a:?}");
+            }
+        }
+        assert!(net.heads(&x[1..], 1).is_err(), "a short state is a shape error");
     }
 }
