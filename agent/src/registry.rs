@@ -211,7 +211,8 @@ pub fn build_agent_with(spec: AgentSpec, options: AgentOptions) -> Result<Box<dy
     let make_planner: Factory<dyn Planner> = match spec.planner {
         PlannerKind::Oracle => Box::new(|| Box::new(OraclePlanner::default())),
         PlannerKind::Learned => {
-            let mut planner = LearnedPlanner::load(&module_dir("planner"))?.with_greedy(options.planner_greedy);
+            let mut planner =
+                LearnedPlanner::load(&module_dir("planner"))?.with_greedy(options.planner_greedy);
             if let Some(on) = options.planner_symmetries {
                 planner = planner.with_symmetries_averaged(on);
             }

@@ -61,9 +61,9 @@ pub fn run(args: Args) -> Result<()> {
             .look_around
             .map_or(perception.look_around(), LookAround::at_start),
         occlusion: args.occlusion.unwrap_or(perception.occlusion()),
-        explore: args
-            .explore_moves
-            .map_or(perception.explore(), |moves| mujoban_agent::perception::Explore { moves }),
+        explore: args.explore_moves.map_or(perception.explore(), |moves| {
+            mujoban_agent::perception::Explore { moves }
+        }),
     };
     let bar = ProgressBar::new((args.episodes * args.difficulty.len()) as u64);
     bar.set_style(ProgressStyle::with_template(

@@ -6,8 +6,8 @@ use mujoban_agent::eval::{EvalConfig, evaluate};
 use mujoban_agent::perception::geometry::hidden_by_walls;
 use mujoban_agent::perception::net::{CELLS, IMAGE_BYTES};
 use mujoban_agent::perception::{
-    Decode, LookAround, Perception, PerceptionActing, PerceptionNet, PerceptionNetConfig, PerceptionTrainConfig,
-    PerceptionTrainer,
+    Decode, LookAround, Perception, PerceptionActing, PerceptionNet, PerceptionNetConfig,
+    PerceptionTrainConfig, PerceptionTrainer,
 };
 use mujoban_agent::{ModularAgent, Planner, ScriptedController};
 use mujoban_learn::run::{RunDir, StopFlag};
@@ -107,8 +107,7 @@ fn resume_equals_whole(config: PerceptionTrainConfig, name: &str) -> Vec<u8> {
     let mut first = PerceptionTrainer::new(config.clone(), tiny_net(), Some(part_run)).unwrap();
     assert_eq!(first.run(32, &stop).unwrap().env_steps, 32);
     drop(first);
-    let mut second =
-        PerceptionTrainer::resume(config, tiny_net(), RunDir::open(&part_dir).unwrap()).unwrap();
+    let mut second = PerceptionTrainer::resume(config, tiny_net(), RunDir::open(&part_dir).unwrap()).unwrap();
     let resumed = second.run(u64::MAX, &stop).unwrap();
     assert_eq!(
         (
@@ -172,8 +171,15 @@ fn model_folder_round_trips_and_one_slot_at_a_time_equals_all_together() {
     for _ in 0..2 {
         let mut est = vec![0u8; b * per];
         let mut refs: Vec<&mut Vec<f32>> = together.iter_mut().collect();
-        net.step(&images, &poses, Some(&hidden), &mut refs, Decode::Consistent, &mut est)
-            .unwrap();
+        net.step(
+            &images,
+            &poses,
+            Some(&hidden),
+            &mut refs,
+            Decode::Consistent,
+            &mut est,
+        )
+        .unwrap();
         est_together.push(est);
     }
     for i in 0..b {

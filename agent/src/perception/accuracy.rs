@@ -8,18 +8,18 @@
 //! between): what was never in sight can only be inferred, not seen.
 
 use super::decode::Decode;
+use super::explore::{Explore, ExploringPlanner};
 use super::geometry::{cells_in_view, hidden_by_walls};
 use super::look_around::LookAround;
 use super::module::{Perception, PerceptionActing};
 use super::net::{CELLS, PerceptionNet};
 use super::trainer::AccuracyCounts;
-use super::explore::{Explore, ExploringPlanner};
 use crate::classical::classical_agent;
+use crate::error::{Error, Result};
+use crate::eval::{EvalConfig, Observed, eval_seed, run_episodes};
 use crate::modular::ModularAgent;
 use crate::oracle::OraclePlanner;
 use crate::scripted::ScriptedController;
-use crate::error::{Error, Result};
-use crate::eval::{EvalConfig, Observed, eval_seed, run_episodes};
 use mujoban_levels::{CHANNELS, Channel, Difficulty};
 use mujoban_render::{PixelConfig, PixelVecEnv};
 use mujoban_sim::{EnvConfig, LevelSource, TimeLimit, VecEnv};
@@ -158,8 +158,7 @@ pub fn perception_accuracy(
         let seeds: Vec<u64> = (0..episodes)
             .map(|i| eval_seed(&eval, Some(difficulty), i))
             .collect();
-        let mut perception = Perception::new(net.clone(), acting.decode)
-            .with_occlusion(acting.occlusion);
+        let mut perception = Perception::new(net.clone(), acting.decode).with_occlusion(acting.occlusion);
         let mut result = DifficultyAccuracy {
             difficulty,
             episodes,
@@ -231,7 +230,9 @@ pub fn perception_accuracy(
             0 => classical_agent(),
             _ => ModularAgent::new(
                 "true/oracle/scripted, exploring first",
-                Box::new(move || Box::new(ExploringPlanner::new(Box::new(OraclePlanner::default()), explore))),
+                Box::new(move || {
+                    Box::new(ExploringPlanner::new(Box::new(OraclePlanner::default()), explore))
+                }),
                 Box::new(|| Box::new(ScriptedController::default())),
             ),
         }
@@ -286,7 +287,9 @@ impl AccuracyReport {
             },
             match self.explore.moves {
                 0 => String::new(),
-                m => format!(", first spending up to {m} instructions walking to floor of the true level it has not been near"),
+                m => format!(
+                    ", first spending up to {m} instructions walking to floor of the true level it has not been near"
+                ),
             },
             self.decode,
             if self.occlusion {

@@ -291,13 +291,26 @@ mod tests {
         walls[5 * n + 6] = true;
         let hidden = hidden_by_walls([c.x, c.y, 0.0], &walls);
         assert!(!hidden[5 * n + 6], "the wall itself is seen");
-        assert!(hidden[5 * n + 7] && hidden[5 * n + 9], "the row behind it is hidden");
+        assert!(
+            hidden[5 * n + 7] && hidden[5 * n + 9],
+            "the row behind it is hidden"
+        );
         assert!(!hidden[5 * n + 4] && !hidden[3 * n + 5] && !hidden[7 * n + 6]);
         assert!(hidden[6 * n + 8], "a ray through the wall at an angle");
-        assert!(hidden_by_walls([c.x, c.y, 0.0], &[false; CELLS]).iter().all(|&h| !h));
+        assert!(
+            hidden_by_walls([c.x, c.y, 0.0], &[false; CELLS])
+                .iter()
+                .all(|&h| !h)
+        );
         // A hidden cell is given as out of view.
         let image = vec![128u8; 64 * 64 * 3];
-        let g = cell_geometry(&[[c.x, c.y, 0.0]], &image, Some(&[hidden]), [8, 8], &Device::flex());
+        let g = cell_geometry(
+            &[[c.x, c.y, 0.0]],
+            &image,
+            Some(&[hidden]),
+            [8, 8],
+            &Device::flex(),
+        );
         let f = values(g.features);
         assert_eq!(f[IN_VIEW * CELLS + 5 * n + 7], 0.0);
         assert_eq!(f[IN_VIEW * CELLS + 5 * n + 6], 1.0);

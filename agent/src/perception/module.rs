@@ -5,8 +5,8 @@
 //! ([`PerceptionActing`], its `acting.toml`), and so is whether the agent first looks around.
 
 use super::decode::Decode;
-use super::geometry::hidden_by_walls;
 use super::explore::Explore;
+use super::geometry::hidden_by_walls;
 use super::look_around::LookAround;
 use super::net::{CELLS, IMAGE_BYTES, PerceptionNet};
 use crate::error::{Error, Result};

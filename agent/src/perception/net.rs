@@ -531,7 +531,8 @@ mod tests {
                 let images =
                     Tensor::<4>::random([2, 3, IMAGE_SIZE, IMAGE_SIZE], Distribution::Default, &device);
                 let bytes: Vec<u8> = (0..2 * IMAGE_BYTES).map(|i| (i * 31 % 256) as u8).collect();
-                let (logits, next) = model.step(images, config.geometry(&poses, &bytes, None, &device), state);
+                let (logits, next) =
+                    model.step(images, config.geometry(&poses, &bytes, None, &device), state);
                 state = next;
                 let l = logits.powf_scalar(2.0).sum();
                 loss = Some(match loss {

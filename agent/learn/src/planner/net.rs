@@ -397,7 +397,10 @@ mod tests {
         mujoban_levels::encoding::encode(level.grid(), level.state(), &mut x);
         let (avg, avg_dead) = net.heads(&x, 1).unwrap();
         let (one, _) = plain.heads(&x, 1).unwrap();
-        assert!(avg.iter().zip(&one).any(|(a, b)| (a - b).abs() > 1e-4), "{avg:?} {one:?}");
+        assert!(
+            avg.iter().zip(&one).any(|(a, b)| (a - b).abs() > 1e-4),
+            "{avg:?} {one:?}"
+        );
         let avg_dead = avg_dead.expect("a dead head");
         for s in Symmetry::ALL {
             let mut image = vec![0u8; x.len()];
