@@ -101,6 +101,9 @@ impl ViewSplit {
     }
 }
 
+/// Which [`ViewSplit`] of a difficulty's figures a report table shows.
+type SplitOf = fn(&DifficultyAccuracy) -> &ViewSplit;
+
 /// The result of [`perception_accuracy`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AccuracyReport {
@@ -329,7 +332,7 @@ impl AccuracyReport {
                 split(Channel::Box)
             ));
         }
-        let splits: [(&str, fn(&DifficultyAccuracy) -> &ViewSplit); 2] = [
+        let splits: [(&str, SplitOf); 2] = [
             (
                 "in the field of view on a frame perception read (occlusion aside)",
                 |d| &d.at_step_by_view,
