@@ -9,7 +9,7 @@
 
 use super::decode::Decode;
 use super::explore::{Explore, ExploringPlanner};
-use super::geometry::{cells_in_view, hidden_by_walls};
+use super::geometry::{cells_in_view, hidden_by_walls, walls_of};
 use super::look_around::LookAround;
 use super::module::{Perception, PerceptionActing};
 use super::net::{CELLS, PerceptionNet};
@@ -206,8 +206,7 @@ pub fn perception_accuracy(
                 if perception.read_frame(i) {
                     let pose = *o.batch.slot(i).pose;
                     let view = cells_in_view(pose);
-                    let walls = std::array::from_fn(|c| truth[c * CHANNELS + Channel::Wall.index()] != 0);
-                    let hidden = hidden_by_walls(pose, &walls);
+                    let hidden = hidden_by_walls(pose, &walls_of(truth));
                     for c in 0..CELLS {
                         seen[i][c] |= view[c];
                         sighted[i][c] |= view[c] && !hidden[c];

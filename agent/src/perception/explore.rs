@@ -86,7 +86,7 @@ impl ExploringPlanner {
     /// Whether floor cell `c` is worth walking to: not given up on, and no cell the walker
     /// has stood on is within a king's move of it.
     fn is_target(&self, grid: &Grid, c: usize) -> bool {
-        if self.dropped[c] || grid.width() != ARENA_SIZE {
+        if self.dropped[c] {
             return false;
         }
         let (r, col) = grid.row_col(c);
@@ -142,13 +142,12 @@ mod tests {
     use mujoban_levels::Level;
     use mujoban_levels::encoding::encode;
 
-    /// A planner that always says stay and counts its calls.
-    struct Stay(u32);
+    /// A planner that always says stay.
+    struct Stay;
 
     impl Planner for Stay {
         fn reset(&mut self) {}
         fn plan(&mut self, _: &ObsView) -> Instruction {
-            self.0 += 1;
             Instruction::Stay
         }
     }
@@ -174,7 +173,7 @@ mod tests {
         // A corridor: the walker at the west end, a box beside it on the way; the far east
         // is out of reach of a king's move from the start.
         let level: Level = "########\n#@$   .#\n#      #\n########\n".parse().unwrap();
-        let mut p = ExploringPlanner::new(Box::new(Stay(0)), Explore { moves: 3 });
+        let mut p = ExploringPlanner::new(Box::new(Stay), Explore { moves: 3 });
         // East is the box (no pushing): the walk goes south first.
         assert_eq!(plan(&mut p, &level), Action::South);
         // A timed-out exploring move drops its target and is not the planner's business.
@@ -192,7 +191,7 @@ mod tests {
     #[test]
     fn with_everything_near_it_hands_over_at_once() {
         let level: Level = "#####\n#@$.#\n#####\n".parse().unwrap();
-        let mut p = ExploringPlanner::new(Box::new(Stay(0)), Explore { moves: 5 });
+        let mut p = ExploringPlanner::new(Box::new(Stay), Explore { moves: 5 });
         assert_eq!(plan(&mut p, &level), Action::Stay);
         assert_eq!(p.left, 0, "nothing to explore: the planner plans from now on");
     }

@@ -11,6 +11,8 @@
 use super::net::{CELLS, IMAGE_SIZE, RELATIVE_SCALE};
 use burn::prelude::*;
 use mujoban_learn::nn::pixel_axis;
+use mujoban_levels::Channel;
+use mujoban_levels::encoding::AbstractView;
 use mujoban_render::camera::{project_to_pixel, projection_matrix, view_matrix};
 use mujoban_sim::Camera;
 use mujoban_sim::config::ARENA_SIZE;
@@ -201,6 +203,16 @@ const BLOCKING_HALF_WIDTH: f32 = 0.48;
 
 /// Spacing of the points a line of sight is tested at, metres.
 const SIGHT_STEP: f32 = 0.05;
+
+/// The wall layer of a 10x10 abstract state (`levels`' encoding), one flag per cell
+/// (row-major), as [`hidden_by_walls`] reads it.
+///
+/// # Panics
+/// If `state` is not a 10x10 abstract state.
+pub fn walls_of(state: &[u8]) -> [bool; CELLS] {
+    let view = AbstractView::padded(state).expect("a 10x10 abstract state");
+    std::array::from_fn(|k| view.has(k / ARENA_SIZE, k % ARENA_SIZE, Channel::Wall))
+}
 
 /// Which of the [`CELLS`] cells the walls `walls` (one flag per cell, row-major) hide from
 /// the egocentric camera of pose `[x, y, yaw]`: the straight line from the camera to the

@@ -6,11 +6,11 @@
 
 use super::decode::Decode;
 use super::explore::Explore;
-use super::geometry::hidden_by_walls;
+use super::geometry::{hidden_by_walls, walls_of};
 use super::look_around::LookAround;
 use super::net::{CELLS, IMAGE_BYTES, PerceptionNet};
 use crate::error::{Error, Result};
-use mujoban_levels::{CHANNELS, Channel};
+use mujoban_levels::CHANNELS;
 use mujoban_sim::Batch;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -155,11 +155,7 @@ impl Perception {
         let hidden: Option<Vec<[bool; CELLS]>> = self.occlusion.then(|| {
             due.iter()
                 .zip(&poses)
-                .map(|(&i, &pose)| {
-                    let estimate = &self.slots[i].estimate;
-                    let walls = std::array::from_fn(|c| estimate[c * CHANNELS + Channel::Wall.index()] != 0);
-                    hidden_by_walls(pose, &walls)
-                })
+                .map(|(&i, &pose)| hidden_by_walls(pose, &walls_of(&self.slots[i].estimate)))
                 .collect()
         });
         let mut refs: Vec<&mut Vec<f32>> = states.iter_mut().collect();

@@ -21,7 +21,7 @@
 
 use super::config::PerceptionTrainConfig;
 use super::decode::Decode;
-use super::geometry::{IN_VIEW, hidden_by_walls};
+use super::geometry::{IN_VIEW, hidden_by_walls, walls_of};
 use super::net::{
     CELLS, IMAGE_BYTES, IMAGE_SIZE, PerceptionModel, PerceptionNet, PerceptionNetConfig, PerceptionState,
     init_model,
@@ -501,9 +501,8 @@ impl PerceptionTrainer {
             // Accuracy on scored frames, before learning from them.
             let values = l.into_data().try_to_vec::<f32>().expect("float logits");
             Decode::Independent.apply(&values, &mut estimates);
-            for (i, walls) in self.walls.iter_mut().enumerate() {
-                let est = &estimates[i * CELLS * CHANNELS..(i + 1) * CELLS * CHANNELS];
-                *walls = std::array::from_fn(|c| est[c * CHANNELS + Channel::Wall.index()] != 0);
+            for (walls, est) in self.walls.iter_mut().zip(estimates.chunks(CELLS * CHANNELS)) {
+                *walls = walls_of(est);
             }
             for i in 0..b {
                 if chunk.scored[k * b + i] {
