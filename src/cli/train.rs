@@ -14,7 +14,7 @@ use super::recipe;
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 21] = [
+pub const PRESETS: [(&str, &str); 22] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
@@ -33,6 +33,10 @@ pub const PRESETS: [(&str, &str); 21] = [
     (
         "planner-cpu-dead-3",
         include_str!("../../presets/planner-cpu-dead-3.toml"),
+    ),
+    (
+        "planner-cpu-dead-4",
+        include_str!("../../presets/planner-cpu-dead-4.toml"),
     ),
     (
         "planner-cpu-stage2",
@@ -454,6 +458,13 @@ mod tests {
         let dead2_dagger = further("cpu-dead-2", "../runs/planner-dead/model");
         let dead3_dagger = further("cpu-dead-3", "../runs/planner-dead-2/model");
         assert_ne!(dead3_dagger.seed, dead2_dagger.seed, "other training levels");
+        let dead4_dagger = further("cpu-dead-4", "../runs/planner-dead-3/model");
+        assert!(
+            ![dead2_dagger.seed, dead3_dagger.seed].contains(&dead4_dagger.seed),
+            "other training levels"
+        );
+        assert_eq!(dead4_dagger.student, mujoban_learn::planner::Greedy::Safe);
+        assert_eq!(dead4_dagger.teacher_share(0), 0.5);
         assert_eq!(net, with_dead, "the fine-tuning keeps that network's shape");
         assert_eq!(
             env.init.as_deref(),

@@ -81,25 +81,40 @@ fn checkpoint_contents(run: &RunDir, shape: &DrcConfig) -> (Vec<Vec<f32>>, Vec<u
 /// Interrupted by a stop request halfway and resumed in a fresh trainer, a DAgger run ends bit
 /// for bit where the uninterrupted run ends: network, dataset, generator, envs and counters.
 /// The run uses the `cpu` preset's player readout and symmetry augmentation, and the dead
-/// head of `cpu-dead` (its deadlock bits in the dataset).
+/// head of `cpu-dead` (its deadlock bits in the dataset). It is checked twice: with the raw
+/// argmax as the student's rule, and with the agents' `safe` rule (which remembers each
+/// episode's positions across the cut) and the teacher starting at a share of 0.6; the two
+/// runs collect different datasets.
 #[test]
 fn resumed_dagger_run_equals_uninterrupted_run() {
-    let config = DaggerConfig {
-        augment: true,
-        ..easy_config(2_400)
-    };
+    let mut datasets = Vec::new();
+    for (student, teacher_start) in [(Greedy::Any, 1.0), (Greedy::Safe, 0.6)] {
+        datasets.push(resumed_equals_uninterrupted(DaggerConfig {
+            augment: true,
+            student,
+            teacher_start,
+            ..easy_config(2_400)
+        }));
+    }
+    assert!(datasets[0] != datasets[1], "the student's rule changed nothing");
+}
+
+/// Runs `config` whole and cut in two (see the test above), asserts the two end equal, and
+/// returns the dataset file.
+fn resumed_equals_uninterrupted(config: DaggerConfig) -> Vec<u8> {
+    let tag = format!("{:?}", config.student).to_lowercase();
     let shape = DrcConfig {
         player_readout: true,
         dead_head: true,
         ..tiny_net()
     };
-    let whole = RunDir::create(scratch("whole")).unwrap();
+    let whole = RunDir::create(scratch(&format!("whole-{tag}"))).unwrap();
     let mut t = DaggerTrainer::new(config.clone(), shape.clone(), Some(whole.clone())).unwrap();
     let end = t.run(u64::MAX, &StopFlag::new()).unwrap();
     t.checkpoint().unwrap();
     drop(t);
 
-    let split = RunDir::create(scratch("split")).unwrap();
+    let split = RunDir::create(scratch(&format!("split-{tag}"))).unwrap();
     split.save_config(&config).unwrap();
     let mut t = DaggerTrainer::new(config.clone(), shape.clone(), Some(split.clone())).unwrap();
     let half = t.run(1_200, &StopFlag::new()).unwrap();
@@ -114,7 +129,7 @@ fn resumed_dagger_run_equals_uninterrupted_run() {
     drop(t);
 
     println!(
-        "dagger determinism: cut at {} env steps / {} learner steps, both end at {} / {}",
+        "dagger determinism ({tag} student): cut at {} env steps / {} learner steps, both end at {} / {}",
         half.env_steps, half.learner_steps, end.env_steps, end.learner_steps
     );
     assert!(half.learner_steps > 0 && end.learner_steps > half.learner_steps);
@@ -139,6 +154,7 @@ fn resumed_dagger_run_equals_uninterrupted_run() {
         data_b.len()
     );
     assert_eq!(state_a, state_b);
+    data_a
 }
 
 /// A DAgger run started from a cloned planner's folder (`init`) with a dead head added begins

@@ -4,9 +4,10 @@
 //!
 //! Actors play `envs` levels at once. On every visited position the [`Teacher`] gives its
 //! label; the position and label go into the aggregated [`Dataset`], and the action executed
-//! is the teacher's with probability beta (decaying linearly to 0 over `teacher_decay_steps`
-//! env steps), otherwise the student's greedy action (or, with probability `explore`, a random
-//! move). An episode ends when the level is solved, at `max_steps`, or when the teacher finds
+//! is the teacher's with probability beta (decaying linearly from `teacher_start` to 0 over
+//! `teacher_decay_steps` env steps), otherwise the student's move as its `student` rule reads
+//! it (the raw argmax, or e.g. the agents' `safe` rule, which remembers the episode's
+//! positions), or with probability `explore` a random move. An episode ends when the level is solved, at `max_steps`, or when the teacher finds
 //! the position unsolvable (a deadlock). The learner minimises the cross-entropy of the DRC's
 //! policy against the labels on uniform samples of the dataset, `samples_per_insert` samples
 //! per inserted label. A network with a dead head (`drc.dead_head`) also learns, per move,
@@ -26,7 +27,7 @@ pub use config::DaggerConfig;
 use dead::{DeadCounts, dead_loss};
 
 use super::dataset::Dataset;
-use super::net::{Greedy, PlannerNet};
+use super::net::{Greedy, PlannerNet, choose};
 use super::play::play_greedy;
 use super::symmetry::Symmetry;
 use super::teacher::{Label, Teacher};
@@ -46,10 +47,11 @@ use burn::prelude::*;
 use burn::tensor::activation::log_softmax;
 use mujoban_levels::encoding::CHANNELS;
 use mujoban_levels::solver::Solver;
-use mujoban_levels::{Action, Difficulty, Level, SokobanEnv, SokobanEnvConfig};
+use mujoban_levels::{Action, Difficulty, Level, SokobanEnv, SokobanEnvConfig, State};
 use rand::Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::collections::HashSet;
 
 /// Counters of a DAgger run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -87,6 +89,9 @@ struct Window {
 struct Slot {
     level: String,
     steps: u32,
+    /// The positions of the slot's episode so far (only with a student rule that remembers).
+    #[serde(default)]
+    seen: Vec<State>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -149,6 +154,9 @@ pub struct DaggerTrainer {
     rng: SeededRng,
     envs: Vec<SokobanEnv>,
     solvers: Vec<Solver>,
+    /// Per slot, the positions of its episode so far (kept only for a student rule that
+    /// remembers them).
+    seen: Vec<HashSet<State>>,
     counters: DaggerCounters,
     window: Window,
     log: RunLog,
@@ -206,6 +214,7 @@ impl DaggerTrainer {
             teacher: Teacher::new(config.teacher_nodes),
             rng: SeededRng::new(config.seed ^ 0x00da_66e5),
             solvers: Vec::new(),
+            seen: vec![HashSet::new(); config.envs],
             envs: vec![placeholder; config.envs],
             counters: DaggerCounters::default(),
             window: Window::default(),
@@ -246,6 +255,9 @@ impl DaggerTrainer {
                 reason: format!("{e}"),
             })?;
             t.start(i, &level, s.steps);
+            if t.remembers() {
+                t.seen[i] = s.seen.iter().copied().collect();
+            }
         }
         t.counters = saved.counters;
         t.window = saved.window;
@@ -271,13 +283,22 @@ impl DaggerTrainer {
         self.log.wall()
     }
 
-    /// Puts `level` in `slot` at `steps` steps taken.
+    /// Whether the student's rule reads the episode's positions.
+    fn remembers(&self) -> bool {
+        matches!(self.config.student, Greedy::Fresh | Greedy::Safe)
+    }
+
+    /// Puts `level` in `slot` at `steps` steps taken, with its position the first seen.
     fn start(&mut self, slot: usize, level: &Level, steps: u32) {
         let env = &mut self.envs[slot];
         env.reset_to(level);
         for _ in 0..steps {
             // `SokobanEnv` counts its own steps; stays restore the count and move nothing.
             env.step(Action::Stay);
+        }
+        self.seen[slot].clear();
+        if self.remembers() {
+            self.seen[slot].insert(*self.envs[slot].state());
         }
         if self.solvers.len() == self.envs.len() {
             self.solvers[slot] = Solver::new(self.envs[slot].grid());
@@ -328,7 +349,7 @@ impl DaggerTrainer {
             .map(|(env, solver)| teacher.label(solver, env.state()))
             .collect();
         self.counters.labels += b as u64;
-        let student = self.net().greedy(&obs, b)?;
+        let student = self.student(&obs)?;
         let beta = self.config.teacher_share(self.counters.env_steps);
         for slot in 0..b {
             let label = labels[slot];
@@ -361,6 +382,9 @@ impl DaggerTrainer {
                     .push(&obs[slot * cells..(slot + 1) * cells], p, deadlocks)?;
             }
             let step = self.envs[slot].step(action);
+            if self.remembers() {
+                self.seen[slot].insert(*self.envs[slot].state());
+            }
             self.counters.env_steps += 1;
             if step.solved || self.envs[slot].steps() >= self.config.max_steps {
                 self.window.episodes += 1;
@@ -377,6 +401,30 @@ impl DaggerTrainer {
             )
         });
         Ok(())
+    }
+
+    /// The student's move in each slot, read by the `student` rule from its outputs on `obs`.
+    fn student(&self, obs: &[u8]) -> Result<Vec<Action>> {
+        let b = self.envs.len();
+        if self.config.student == Greedy::Any {
+            return self.net().greedy(obs, b);
+        }
+        let (logits, dead) = self.net().heads(obs, b)?;
+        let n = Action::COUNT;
+        Ok((0..b)
+            .map(|i| {
+                let dead = dead.as_ref().map(|d| &d[i * n..(i + 1) * n]);
+                let env = &self.envs[i];
+                choose(
+                    &logits[i * n..(i + 1) * n],
+                    dead,
+                    env.grid(),
+                    env.state(),
+                    self.config.student,
+                    &self.seen[i],
+                )
+            })
+            .collect())
     }
 
     fn learn(&mut self) -> Result<()> {
@@ -528,9 +576,16 @@ impl DaggerTrainer {
             slots: self
                 .envs
                 .iter()
-                .map(|e| Slot {
+                .zip(&self.seen)
+                .map(|(e, seen)| Slot {
                     level: e.level().to_string(),
                     steps: e.steps(),
+                    seen: {
+                        // Sorted, so that the checkpoint is a function of the run.
+                        let mut v: Vec<State> = seen.iter().copied().collect();
+                        v.sort_unstable_by_key(|s| (s.player, s.boxes));
+                        v
+                    },
                 })
                 .collect(),
         };

@@ -1,6 +1,7 @@
 //! The DAgger stage's settings ([`DaggerConfig`]) and their checks.
 
 use crate::error::{Error, Result};
+use crate::planner::Greedy;
 use mujoban_levels::Difficulty;
 use serde::{Deserialize, Serialize};
 
@@ -23,8 +24,16 @@ pub struct DaggerConfig {
     /// labels never depend on the machine's speed).
     pub teacher_nodes: usize,
     /// Env steps over which beta, the teacher's share of executed actions, falls linearly from
-    /// 1 to 0 (default 200,000).
+    /// [`teacher_start`](Self::teacher_start) to 0 (default 200,000).
     pub teacher_decay_steps: u64,
+    /// Beta at the stage's first env step (default 1: the teacher acts throughout at first).
+    /// A stage that continues a trained network may start lower.
+    pub teacher_start: f64,
+    /// How the student's executed move is read from its outputs (default
+    /// [`Greedy::Any`], the raw argmax). [`Greedy::Safe`] is the rule the agents act by, so
+    /// the student then visits the positions the deployed planner meets; `Fresh` and `Safe`
+    /// remember each episode's positions (saved with checkpoints).
+    pub student: Greedy,
     /// Share of the student's steps replaced by a random move (default 0.05).
     pub explore: f64,
     /// Labels kept (the oldest are overwritten; default 1,000,000).
@@ -72,6 +81,8 @@ impl Default for DaggerConfig {
             env_steps: 2_000_000,
             teacher_nodes: 200_000,
             teacher_decay_steps: 200_000,
+            teacher_start: 1.0,
+            student: Greedy::Any,
             explore: 0.05,
             dataset_capacity: 1_000_000,
             min_dataset: 5_000,
@@ -120,7 +131,10 @@ impl DaggerConfig {
                 reason: "must be finite and >= 0",
             });
         }
-        let unit = [("dagger.explore", self.explore)];
+        let unit = [
+            ("dagger.explore", self.explore),
+            ("dagger.teacher_start", self.teacher_start),
+        ];
         for (field, v) in unit {
             if !(0.0..=1.0).contains(&v) {
                 return Err(Error::Config {
@@ -152,6 +166,6 @@ impl DaggerConfig {
         if self.teacher_decay_steps == 0 {
             return 0.0;
         }
-        (1.0 - env_steps as f64 / self.teacher_decay_steps as f64).max(0.0)
+        self.teacher_start * (1.0 - env_steps as f64 / self.teacher_decay_steps as f64).max(0.0)
     }
 }
