@@ -14,7 +14,7 @@ use super::recipe;
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 22] = [
+pub const PRESETS: [(&str, &str); 23] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
@@ -37,6 +37,10 @@ pub const PRESETS: [(&str, &str); 22] = [
     (
         "planner-cpu-dead-4",
         include_str!("../../presets/planner-cpu-dead-4.toml"),
+    ),
+    (
+        "planner-cpu-dead-5",
+        include_str!("../../presets/planner-cpu-dead-5.toml"),
     ),
     (
         "planner-cpu-stage2",
@@ -465,6 +469,13 @@ mod tests {
         );
         assert_eq!(dead4_dagger.student, mujoban_learn::planner::Greedy::Safe);
         assert_eq!(dead4_dagger.teacher_share(0), 0.5);
+        let dead5_dagger = further("cpu-dead-5", "../runs/planner-dead-4/model");
+        assert_eq!(
+            dead5_dagger.learning_rate(0),
+            dead4_dagger.lr,
+            "it anneals from cpu-dead-4's rate"
+        );
+        assert_eq!(dead5_dagger.learning_rate(dead5_dagger.env_steps), 0.0);
         assert_eq!(net, with_dead, "the fine-tuning keeps that network's shape");
         assert_eq!(
             env.init.as_deref(),

@@ -469,7 +469,8 @@ impl DaggerTrainer {
         }
         let grads = loss.backward();
         let grads = GradientsParams::from_grads(grads, &self.model);
-        self.model = self.opt.step(self.config.lr, self.model.clone(), grads);
+        let lr = self.config.learning_rate(self.counters.env_steps);
+        self.model = self.opt.step(lr, self.model.clone(), grads);
         let loss = imitation.into_data().try_to_vec::<f32>().expect("float loss")[0] as f64;
         let logits = logits.into_data().try_to_vec::<f32>().expect("float logits");
         if let Some(dead) = dead_logits {

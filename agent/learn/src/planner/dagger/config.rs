@@ -47,8 +47,11 @@ pub struct DaggerConfig {
     /// Show the learner every sample through one of the grid's eight symmetries, drawn at
     /// random (`planner::symmetry`; default false). Needs a square grid.
     pub augment: bool,
-    /// Adam learning rate (default 5e-4).
+    /// Adam learning rate (default 5e-4), at the stage's first env step.
     pub lr: f64,
+    /// The learning rate at the end of the budget, reached linearly in env steps from
+    /// [`lr`](Self::lr) (default none: constant).
+    pub lr_final: Option<f64>,
     /// Learner steps between greedy evaluations (raw argmax, [`Greedy::Any`](crate::planner::Greedy::Any)) on held-out
     /// levels (default 2,000).
     pub eval_every: u64,
@@ -90,6 +93,7 @@ impl Default for DaggerConfig {
             batch_size: 128,
             augment: false,
             lr: 5e-4,
+            lr_final: None,
             eval_every: 2_000,
             eval_levels: 200,
             log_every: 100,
@@ -144,6 +148,15 @@ impl DaggerConfig {
                 });
             }
         }
+        if let Some(v) = self.lr_final
+            && !(v >= 0.0 && v.is_finite())
+        {
+            return Err(Error::Config {
+                field: "dagger.lr_final",
+                value: v.to_string(),
+                reason: "must be finite and >= 0",
+            });
+        }
         let pos = [
             ("dagger.samples_per_insert", self.samples_per_insert),
             ("dagger.lr", self.lr),
@@ -161,11 +174,75 @@ impl DaggerConfig {
         Ok(())
     }
 
+    /// The learning rate after `env_steps`.
+    pub fn learning_rate(&self, env_steps: u64) -> f64 {
+        match self.lr_final {
+            None => self.lr,
+            Some(end) => {
+                let f = (env_steps as f64 / self.env_steps.max(1) as f64).min(1.0);
+                self.lr + (end - self.lr) * f
+            }
+        }
+    }
+
     /// Beta after `env_steps`.
     pub fn teacher_share(&self, env_steps: u64) -> f64 {
         if self.teacher_decay_steps == 0 {
             return 0.0;
         }
         self.teacher_start * (1.0 - env_steps as f64 / self.teacher_decay_steps as f64).max(0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn schedules_run_from_their_start_to_their_end_and_bad_values_are_named() {
+        let c = DaggerConfig {
+            env_steps: 1_000,
+            lr: 2e-4,
+            lr_final: Some(0.0),
+            teacher_start: 0.5,
+            teacher_decay_steps: 2_000,
+            ..DaggerConfig::default()
+        };
+        assert!(c.validate().is_ok());
+        assert_eq!(c.learning_rate(0), 2e-4);
+        assert!((c.learning_rate(500) - 1e-4).abs() < 1e-12);
+        assert_eq!(c.learning_rate(1_000), 0.0);
+        assert_eq!(
+            c.learning_rate(5_000),
+            0.0,
+            "no rate below the end past the budget"
+        );
+        assert_eq!(c.teacher_share(0), 0.5);
+        assert_eq!(c.teacher_share(1_000), 0.25);
+        assert_eq!(
+            DaggerConfig::default().learning_rate(123),
+            DaggerConfig::default().lr
+        );
+        for (bad, field) in [
+            (
+                DaggerConfig {
+                    lr_final: Some(-1e-4),
+                    ..c.clone()
+                },
+                "dagger.lr_final",
+            ),
+            (
+                DaggerConfig {
+                    teacher_start: 1.5,
+                    ..c.clone()
+                },
+                "dagger.teacher_start",
+            ),
+        ] {
+            match bad.validate() {
+                Err(Error::Config { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{field}: {other:?}"),
+            }
+        }
     }
 }
