@@ -3,18 +3,18 @@
 //! scratch).
 //!
 //! Actors play `envs` levels at once. On every visited position the [`Teacher`] gives its
-//! label; the position and label go into the aggregated [`Dataset`], and the action executed
-//! is the teacher's with probability beta (decaying linearly from `teacher_start` to 0 over
+//! label; the position and label go into the aggregated [`Dataset`], and the action executed is
+//! the teacher's with probability beta (decaying linearly from `teacher_start` to 0 over
 //! `teacher_decay_steps` env steps), otherwise the student's move as its `student` rule reads
 //! it (the raw argmax, or e.g. the agents' `safe` rule, which remembers the episode's
-//! positions), or with probability `explore` a random move. An episode ends when the level is solved, at `max_steps`, or when the teacher finds
-//! the position unsolvable (a deadlock). The learner minimises the cross-entropy of the DRC's
-//! policy against the labels on uniform samples of the dataset, `samples_per_insert` samples
-//! per inserted label. A network with a dead head (`drc.dead_head`) also learns, per move,
-//! whether the move leads to a dead position, from the same questions' answers
-//! (`dead_weight` x a binary cross-entropy over the moves whose fate the teacher knows). A
-//! run may start from a trained model folder (`init`), e.g. to give the shipped planner a
-//! dead head.
+//! positions), or with probability `explore` a random move. An episode ends when the level is
+//! solved, at `max_steps`, or when the teacher finds the position unsolvable (a deadlock). The
+//! learner minimises the cross-entropy of the DRC's policy against the labels on uniform
+//! samples of the dataset, `samples_per_insert` samples per inserted label. A network with a
+//! dead head (`drc.dead_head`) also learns, per move, whether the move leads to a dead
+//! position, from the same questions' answers (`dead_weight` x a binary cross-entropy over the
+//! moves whose fate the teacher knows). A run may start from a trained model folder (`init`),
+//! e.g. to give the shipped planner a dead head.
 //!
 //! The loop is single-threaded and decides between acting and learning from counters only,
 //! so a run is a function of its seed; a checkpoint holds the network, the optimiser, the

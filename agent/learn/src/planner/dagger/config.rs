@@ -128,12 +128,20 @@ impl DaggerConfig {
                 });
             }
         }
-        if !(self.dead_weight.is_finite() && self.dead_weight >= 0.0) {
-            return Err(Error::Config {
-                field: "dagger.dead_weight",
-                value: self.dead_weight.to_string(),
-                reason: "must be finite and >= 0",
-            });
+        let non_negative = [
+            ("dagger.dead_weight", Some(self.dead_weight)),
+            ("dagger.lr_final", self.lr_final),
+        ];
+        for (field, v) in non_negative {
+            if let Some(v) = v
+                && !(v.is_finite() && v >= 0.0)
+            {
+                return Err(Error::Config {
+                    field,
+                    value: v.to_string(),
+                    reason: "must be finite and >= 0",
+                });
+            }
         }
         let unit = [
             ("dagger.explore", self.explore),
@@ -147,15 +155,6 @@ impl DaggerConfig {
                     reason: "must be in [0, 1]",
                 });
             }
-        }
-        if let Some(v) = self.lr_final
-            && !(v >= 0.0 && v.is_finite())
-        {
-            return Err(Error::Config {
-                field: "dagger.lr_final",
-                value: v.to_string(),
-                reason: "must be finite and >= 0",
-            });
         }
         let pos = [
             ("dagger.samples_per_insert", self.samples_per_insert),
