@@ -14,7 +14,7 @@ use super::recipe;
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 23] = [
+pub const PRESETS: [(&str, &str); 24] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
@@ -41,6 +41,10 @@ pub const PRESETS: [(&str, &str); 23] = [
     (
         "planner-cpu-dead-5",
         include_str!("../../presets/planner-cpu-dead-5.toml"),
+    ),
+    (
+        "planner-cpu-wide",
+        include_str!("../../presets/planner-cpu-wide.toml"),
     ),
     (
         "planner-cpu-stage2",
@@ -476,6 +480,39 @@ mod tests {
             "it anneals from cpu-dead-4's rate"
         );
         assert_eq!(dead5_dagger.learning_rate(dead5_dagger.env_steps), 0.0);
+        // The widened trial: version 5's network at twice the ConvLSTM and FC widths, from
+        // version 5's folder, on levels no stage before trained on.
+        let wide = task(load_config(Some(&preset_name("planner", Some("cpu-wide")).unwrap()), None).unwrap());
+        let Task::Planner {
+            net: wide_net,
+            dagger: wide_dagger,
+        } = wide.task
+        else {
+            panic!("cpu-wide is a DAgger task");
+        };
+        assert_eq!(
+            wide_net,
+            mujoban_learn::nn::DrcConfig {
+                hidden: 2 * with_dead.hidden,
+                fc: 2 * with_dead.fc,
+                ..with_dead.clone()
+            },
+            "cpu-wide widens the dead head's network, nothing else"
+        );
+        assert_eq!(
+            wide_dagger.init.as_deref(),
+            Some(Path::new("../runs/planner-dead-3/model"))
+        );
+        assert!(
+            ![
+                dead2_dagger.seed,
+                dead3_dagger.seed,
+                dead4_dagger.seed,
+                dead5_dagger.seed
+            ]
+            .contains(&wide_dagger.seed),
+            "other training levels"
+        );
         assert_eq!(net, with_dead, "the fine-tuning keeps that network's shape");
         assert_eq!(
             env.init.as_deref(),

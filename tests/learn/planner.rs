@@ -162,7 +162,8 @@ fn resumed_equals_uninterrupted(config: DaggerConfig) -> Vec<u8> {
 /// dead position: on the learner's samples it calls over 30% of the dead moves dead, and over
 /// half of the moves it calls dead are dead (a head that never calls a move dead has recall
 /// 0; one that always does has the positives' share as precision, a few percent here). A
-/// folder of another shape is refused.
+/// folder of a narrower shape is refused; a wider shape starts as the trained network widened
+/// (the same outputs).
 #[test]
 fn dagger_adds_a_dead_head_to_a_cloned_planner_and_it_learns_deadlocks() {
     use mujoban_learn::run::{Metric, read_metrics};
@@ -211,6 +212,9 @@ fn dagger_adds_a_dead_head_to_a_cloned_planner_and_it_learns_deadlocks() {
     );
     assert_eq!(t.net().heads(&states, 3).unwrap().1.map(|d| d.len()), Some(15));
     let counters = t.run(u64::MAX, &StopFlag::new()).unwrap();
+    let trained = t.net();
+    let trained_dir = scratch("dead-trained");
+    trained.save(&trained_dir).unwrap();
     drop(t);
     let lines = read_metrics(&run.metrics()).unwrap();
     let read = |m: Metric, line: &mujoban_learn::run::MetricsLine| line.values.get(&m).copied();
@@ -237,11 +241,37 @@ fn dagger_adds_a_dead_head_to_a_cloned_planner_and_it_learns_deadlocks() {
         dead_head: true,
         ..tiny_net()
     };
-    let e = DaggerTrainer::new(config, other, None)
+    let e = DaggerTrainer::new(config.clone(), other, None)
         .err()
         .expect("another shape")
         .to_string();
     assert!(e.contains("another shape"), "{e}");
+    // A wider shape starts as the trained planner, widened: the same outputs.
+    let wider = DrcConfig {
+        hidden: 24,
+        fc: 96,
+        ..shape.clone()
+    };
+    let grown = DaggerTrainer::new(
+        DaggerConfig {
+            init: Some(trained_dir),
+            ..config
+        },
+        wider,
+        None,
+    )
+    .unwrap()
+    .net();
+    let (a, b) = (
+        trained.heads(&states, 3).unwrap(),
+        grown.heads(&states, 3).unwrap(),
+    );
+    let close = |x: &[f32], y: &[f32]| x.iter().zip(y).all(|(p, q)| (p - q).abs() < 1e-4);
+    assert!(close(&a.0, &b.0), "policy {:?} -> {:?}", a.0, b.0);
+    assert!(
+        close(a.1.as_deref().unwrap(), b.1.as_deref().unwrap()),
+        "dead head"
+    );
 }
 
 /// A saved model folder loads to the same policy, and greedy play gives the same result

@@ -95,7 +95,8 @@ impl ConvLstmConfig {
 /// A convolutional LSTM cell built by [`ConvLstmConfig::init`].
 #[derive(Module, Debug)]
 pub struct ConvLstmCell {
-    gates: Conv2d,
+    /// All four gates' convolution over `[input, hidden]`, the gate blocks `i, f, o, g` in order.
+    pub(crate) gates: Conv2d,
     hidden: usize,
     forget_bias: f32,
 }

@@ -18,6 +18,8 @@ use serde::{Deserialize, Serialize};
 use super::conv_lstm::{ConvLstmCell, ConvLstmConfig, ConvLstmState};
 use crate::error::{Error, Result};
 
+mod widen;
+
 /// The shape of a [`Drc`]. The default is DRC(3, 3) with the paper's widths.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

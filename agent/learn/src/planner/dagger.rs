@@ -14,7 +14,7 @@
 //! dead head (`drc.dead_head`) also learns, per move, whether the move leads to a dead
 //! position, from the same questions' answers (`dead_weight` x a binary cross-entropy over the
 //! moves whose fate the teacher knows). A run may start from a trained model folder (`init`),
-//! e.g. to give the shipped planner a dead head.
+//! e.g. to give the shipped planner a dead head or to widen it.
 //!
 //! The loop is single-threaded and decides between acting and learning from counters only,
 //! so a run is a function of its seed; a checkpoint holds the network, the optimiser, the
@@ -596,27 +596,38 @@ impl DaggerTrainer {
     }
 }
 
-/// The network of the model folder `dir`, which must have `shape`'s shape up to the dead
-/// head; given a fresh dead head if `shape` has one and the folder's network does not.
+/// The network of the model folder `dir`, which must have `shape`'s shape up to the dead head
+/// and the widths: given a fresh dead head if `shape` has one and the folder's network does
+/// not, and widened to `shape`'s widths (function-preserving, `Drc::widened`) where those are
+/// larger.
 fn start_from(dir: &std::path::Path, shape: &DrcConfig, device: &Device) -> Result<Drc> {
     let saved: DrcConfig = crate::run::load_config(dir)?;
-    if (DrcConfig {
-        dead_head: shape.dead_head,
-        ..saved.clone()
-    }) != *shape
-        || (saved.dead_head && !shape.dead_head)
-    {
+    if saved.dead_head && !shape.dead_head {
         return Err(Error::Config {
             field: "dagger.init",
             value: dir.display().to_string(),
-            reason: "holds a network of another shape than [task.net] (a dead head may only be added)",
+            reason: "holds a network with a dead head and [task.net] has none (a dead head may only be added)",
         });
     }
     let drc = crate::run::load_weights(dir, saved.init(device)?)?;
-    Ok(if shape.dead_head {
-        drc.with_dead_head(device)
+    let (drc, saved) = if shape.dead_head && !saved.dead_head {
+        (
+            drc.with_dead_head(device),
+            DrcConfig {
+                dead_head: true,
+                ..saved
+            },
+        )
     } else {
-        drc
+        (drc, saved)
+    };
+    if saved == *shape {
+        return Ok(drc);
+    }
+    drc.widened(&saved, shape, device).map_err(|_| Error::Config {
+        field: "dagger.init",
+        value: dir.display().to_string(),
+        reason: "holds a network of another shape than [task.net] (a dead head may be added and widths may grow, nothing else)",
     })
 }
 

@@ -70,7 +70,8 @@ pub struct DaggerConfig {
     pub dead_weight: f64,
     /// A model folder (`net.toml` + `weights.bpk`) to start from instead of a fresh network
     /// (default none). Its shape must be `[task.net]`'s, except that a network without a dead
-    /// head gets a new one when `[task.net]` asks for it.
+    /// head gets a new one when `[task.net]` asks for it, and a narrower one is widened to
+    /// `[task.net]`'s encoder, hidden and FC widths (function-preserving, `Drc::widened`).
     pub init: Option<std::path::PathBuf>,
 }
 
