@@ -103,6 +103,7 @@ fn embed<const D: usize>(old: Tensor<D>, fresh: Tensor<D>, maps: [&Map; D], out:
         .set_require_grad(require_grad))
 }
 
+/// [`embed`] applied to a parameter's value, keeping the wider parameter's id and training state.
 fn param<const D: usize>(
     old: &Param<Tensor<D>>,
     fresh: Param<Tensor<D>>,
