@@ -610,16 +610,15 @@ fn start_from(dir: &std::path::Path, shape: &DrcConfig, device: &Device) -> Resu
         });
     }
     let drc = crate::run::load_weights(dir, saved.init(device)?)?;
-    let (drc, saved) = if shape.dead_head && !saved.dead_head {
-        (
-            drc.with_dead_head(device),
-            DrcConfig {
-                dead_head: true,
-                ..saved
-            },
-        )
+    // `with_dead_head` keeps a head the network already has.
+    let drc = if shape.dead_head {
+        drc.with_dead_head(device)
     } else {
-        (drc, saved)
+        drc
+    };
+    let saved = DrcConfig {
+        dead_head: shape.dead_head,
+        ..saved
     };
     if saved == *shape {
         return Ok(drc);

@@ -110,15 +110,8 @@ fn param<const D: usize>(
     maps: [&Map; D],
     out: usize,
 ) -> Result<Param<Tensor<D>>> {
-    let mut result = Ok(());
-    let grown = fresh.map(|t| match embed(old.val(), t.clone(), maps, out) {
-        Ok(t) => t,
-        Err(e) => {
-            result = Err(e);
-            t
-        }
-    });
-    result.map(|()| grown)
+    let value = embed(old.val(), fresh.val(), maps, out)?;
+    Ok(fresh.map(|_| value))
 }
 
 /// A convolution with input channels from `cin` and output channels from `cout`.
@@ -202,10 +195,12 @@ impl Drc {
             *new = linear(old, new.clone(), &pooled, &hidden)?;
         }
         let (rows, cols) = (same(h), same(w));
-        for (old, new) in self.initial_cell.iter().zip(fresh.initial_cell.iter_mut()) {
-            *new = param(old, new.clone(), [&hidden, &rows, &cols], 0)?;
-        }
-        for (old, new) in self.initial_hidden.iter().zip(fresh.initial_hidden.iter_mut()) {
+        let old_states = self.initial_cell.iter().chain(&self.initial_hidden);
+        let new_states = fresh
+            .initial_cell
+            .iter_mut()
+            .chain(fresh.initial_hidden.iter_mut());
+        for (old, new) in old_states.zip(new_states) {
             *new = param(old, new.clone(), [&hidden, &rows, &cols], 0)?;
         }
         fresh.fc = linear(&self.fc, fresh.fc.clone(), &channel_major(c, wc, h * w), &fc)?;
