@@ -110,6 +110,28 @@ impl<'a> AbstractView<'a> {
         bits
     }
 
+    /// The state in the standard text format, one string per row ([`cell_symbol`], so any
+    /// combination of layers prints; a valid position prints as its level does).
+    ///
+    /// [`cell_symbol`]: crate::text::cell_symbol
+    pub fn rows(&self) -> Vec<String> {
+        (0..self.height)
+            .map(|r| {
+                (0..self.width)
+                    .map(|c| {
+                        let has = |ch| self.has(r, c, ch);
+                        crate::text::cell_symbol(
+                            has(Channel::Wall),
+                            has(Channel::Target),
+                            has(Channel::Player),
+                            has(Channel::Box),
+                        )
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
     /// The grid and state shown, or `None` if they are not a valid Sokoban position: not
     /// exactly one player, a box or the player on a wall, box and target counts differ.
     pub fn decode(&self) -> Option<(Grid, State)> {
@@ -153,6 +175,27 @@ mod tests {
             let p = level.state().player;
             assert_eq!(view.player(), Some((p / 10, p % 10)));
         }
+    }
+
+    #[test]
+    fn rows_print_a_position_as_its_level_and_any_other_state_too() {
+        let level = generate(Difficulty::Hard, 3).unwrap();
+        let mut data = encoded(&level);
+        let view = AbstractView::padded(&data).unwrap();
+        assert_eq!(view.rows().join("\n"), level.to_string());
+        // Not a position: a second player on a floor cell, a box on the wall at (0, 0).
+        let floor = (0..ABSTRACT_LEN / CHANNELS)
+            .find(|&c| data[c * CHANNELS..(c + 1) * CHANNELS] == [0, 0, 0, 0])
+            .unwrap();
+        data[floor * CHANNELS + Channel::Player.index()] = 1;
+        data[Channel::Box.index()] = 1;
+        let rows = AbstractView::padded(&data).unwrap().rows();
+        assert_eq!(rows[floor / 10].chars().nth(floor % 10), Some('@'));
+        assert_eq!(rows[0].chars().next(), Some('#'), "the wall hides the box");
+        assert_eq!(
+            rows.iter().map(|r| r.matches(['@', '+']).count()).sum::<usize>(),
+            2
+        );
     }
 
     #[test]

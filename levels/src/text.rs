@@ -128,12 +128,23 @@ fn finish(rows: &[&str], first_line: usize, name: Option<String>, source: &str) 
 
 /// The symbol of one cell of a level in a given state.
 pub fn symbol(grid: &Grid, player: usize, boxes: &Bits, cell: usize) -> char {
-    let target = grid.is_target(cell);
-    if grid.is_wall(cell) {
+    cell_symbol(
+        grid.is_wall(cell),
+        grid.is_target(cell),
+        cell == player,
+        boxes.contains(cell),
+    )
+}
+
+/// The symbol of a cell with these contents. Any combination has one, so that a state that
+/// is not a valid position (an estimate's box on a wall, say) still prints: a wall hides
+/// the rest, then the player, then a box.
+pub fn cell_symbol(wall: bool, target: bool, player: bool, boxed: bool) -> char {
+    if wall {
         '#'
-    } else if cell == player {
+    } else if player {
         if target { '+' } else { '@' }
-    } else if boxes.contains(cell) {
+    } else if boxed {
         if target { '*' } else { '$' }
     } else if target {
         '.'

@@ -337,7 +337,24 @@ fn accuracy_measures_each_episode_once_at_step_100_or_its_end() {
         let sight = &d.at_step_by_sight;
         assert_eq!(sight.seen + sight.unseen, v.seen + v.unseen);
         assert!(sight.seen > 0 && sight.seen < v.seen, "{sight:?} {v:?}");
+        // All three frames are kept as maps, and their sight maps count what the split does.
+        assert_eq!(d.maps.len(), 3);
+        let count = |pick: fn(char) -> bool| {
+            d.maps
+                .iter()
+                .flat_map(|m| m.sight.iter().flat_map(|r| r.chars()))
+                .filter(|&c| pick(c))
+                .count() as u64
+        };
+        assert_eq!(count(|c| c == 'o'), sight.seen);
+        assert_eq!(count(|c| c == 'o' || c == 'x'), v.seen);
+        for m in &d.maps {
+            assert_eq!(m.truth.len(), 10);
+            assert!(m.truth.iter().chain(&m.estimate).all(|r| r.chars().count() == 10));
+            assert_eq!(m.truth.join("").matches(['@', '+']).count(), 1, "{m:?}");
+        }
     }
+    assert!(report.markdown().contains("as maps"), "{}", report.markdown());
     // Turning on the spot first shows perception more of the same hard levels by step 100.
     let looked = perception_accuracy(
         &net,

@@ -20,8 +20,9 @@ use crate::eval::{EvalConfig, Observed, eval_seed, run_episodes};
 use crate::modular::ModularAgent;
 use crate::oracle::OraclePlanner;
 use crate::scripted::ScriptedController;
-use mujoban_levels::{CHANNELS, Channel, Difficulty};
+use mujoban_levels::{AbstractView, CHANNELS, Channel, Difficulty};
 use mujoban_render::{PixelConfig, PixelVecEnv};
+use mujoban_sim::config::ARENA_SIZE;
 use mujoban_sim::{EnvConfig, LevelSource, TimeLimit, VecEnv};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -32,6 +33,48 @@ type Pending = (Vec<u8>, Vec<u8>, [bool; CELLS], [bool; CELLS]);
 
 /// The control step at which the headline accuracy is taken.
 pub const MEASURE_STEP: u32 = 100;
+
+/// Step-100 frames per difficulty whose maps the report keeps ([`StepMaps`]).
+pub const MAPS_KEPT: usize = 4;
+
+/// One frame at step 100 as maps, one string per row: the true state, perception's estimate
+/// (both in the standard level format), and what the camera had shown of each cell by then:
+/// `o` in sight, `x` in the field of view but behind a wall of the true level, `.` never in
+/// the field of view.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StepMaps {
+    /// The true abstract state.
+    pub truth: Vec<String>,
+    /// Perception's estimate.
+    pub estimate: Vec<String>,
+    /// What the camera had shown of each cell.
+    pub sight: Vec<String>,
+}
+
+impl StepMaps {
+    fn new(estimate: &[u8], truth: &[u8], seen: &[bool; CELLS], sighted: &[bool; CELLS]) -> StepMaps {
+        let rows = |s: &[u8]| AbstractView::padded(s).expect("a 10x10 abstract state").rows();
+        let sight = (0..ARENA_SIZE)
+            .map(|r| {
+                (0..ARENA_SIZE)
+                    .map(|c| {
+                        let k = r * ARENA_SIZE + c;
+                        match (sighted[k], seen[k]) {
+                            (true, _) => 'o',
+                            (false, true) => 'x',
+                            (false, false) => '.',
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        StepMaps {
+            truth: rows(truth),
+            estimate: rows(estimate),
+            sight,
+        }
+    }
+}
 
 /// Accuracy on one difficulty.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -53,6 +96,22 @@ pub struct DifficultyAccuracy {
     /// view with no wall of the true level in between ([`hidden_by_walls`]).
     #[serde(default)]
     pub at_step_by_sight: ViewSplit,
+    /// The first [`MAPS_KEPT`] frames of `at_step` as maps, in the order they were measured.
+    #[serde(default)]
+    pub maps: Vec<StepMaps>,
+}
+
+impl DifficultyAccuracy {
+    /// Adds the frame of an episode's step 100 (or its last step): `seen` and `sighted` mark
+    /// the cells that had been in view and in sight.
+    fn measure(&mut self, estimate: &[u8], truth: &[u8], seen: &[bool; CELLS], sighted: &[bool; CELLS]) {
+        self.at_step.add(estimate, truth);
+        self.at_step_by_view.add(estimate, truth, seen);
+        self.at_step_by_sight.add(estimate, truth, sighted);
+        if self.maps.len() < MAPS_KEPT {
+            self.maps.push(StepMaps::new(estimate, truth, seen, sighted));
+        }
+    }
 }
 
 /// Per-cell accuracy split by whether the cell has been in view.
@@ -170,6 +229,7 @@ pub fn perception_accuracy(
             ended_early: 0,
             at_step_by_view: ViewSplit::default(),
             at_step_by_sight: ViewSplit::default(),
+            maps: Vec::new(),
         };
         // Per slot, the cells in view (and those in sight) on some frame perception read this
         // episode.
@@ -190,9 +250,7 @@ pub fn perception_accuracy(
                     // (A slot with no episode left to play replays one unrecorded, its step
                     // count held at 0: it is not measured.)
                     if let Some((est, truth, was, sight)) = latest[i].take().filter(|_| step > 0) {
-                        result.at_step.add(&est, &truth);
-                        result.at_step_by_view.add(&est, &truth, &was);
-                        result.at_step_by_sight.add(&est, &truth, &sight);
+                        result.measure(&est, &truth, &was, &sight);
                         result.ended_early += 1;
                     }
                     continue;
@@ -218,9 +276,7 @@ pub fn perception_accuracy(
                 } else {
                     if step == MEASURE_STEP {
                         latest[i] = None;
-                        result.at_step.add(est, truth);
-                        result.at_step_by_view.add(est, truth, &seen[i]);
-                        result.at_step_by_sight.add(est, truth, &sighted[i]);
+                        result.measure(est, truth, &seen[i], &sighted[i]);
                     }
                     result.after.add(est, truth);
                 }
@@ -358,6 +414,20 @@ impl AccuracyReport {
                     pair(Channel::Box),
                 ));
             }
+        }
+        for d in self.difficulties.iter().filter(|d| !d.maps.is_empty()) {
+            s.push_str(&format!(
+                "\nDifficulty {}: the first {} frames at step {MEASURE_STEP} as maps (the true state, perception's estimate, and what the camera had shown of each cell: `o` in sight, `x` in view but behind a wall, `.` never in view):\n\n```\n",
+                d.difficulty,
+                d.maps.len()
+            ));
+            for m in &d.maps {
+                for ((t, e), v) in m.truth.iter().zip(&m.estimate).zip(&m.sight) {
+                    s.push_str(&format!("{t}   {e}   {v}\n"));
+                }
+                s.push('\n');
+            }
+            s.push_str("```\n");
         }
         let early: Vec<String> = self
             .difficulties
