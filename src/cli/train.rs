@@ -14,7 +14,7 @@ use super::recipe;
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 24] = [
+pub const PRESETS: [(&str, &str); 25] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
@@ -45,6 +45,10 @@ pub const PRESETS: [(&str, &str); 24] = [
     (
         "planner-cpu-wide",
         include_str!("../../presets/planner-cpu-wide.toml"),
+    ),
+    (
+        "planner-cpu-dead-weight",
+        include_str!("../../presets/planner-cpu-dead-weight.toml"),
     ),
     (
         "planner-cpu-stage2",
@@ -511,6 +515,44 @@ mod tests {
                 dead5_dagger.seed
             ]
             .contains(&wide_dagger.seed),
+            "other training levels"
+        );
+        // The dead-weight trial: `cpu-wide`'s settings on version 5's own network, the dead
+        // head's loss weighed 4, on levels no stage before trained on.
+        let weighted = task(
+            load_config(
+                Some(&preset_name("planner", Some("cpu-dead-weight")).unwrap()),
+                None,
+            )
+            .unwrap(),
+        );
+        let Task::Planner {
+            net: weighted_net,
+            dagger: weighted_dagger,
+        } = weighted.task
+        else {
+            panic!("cpu-dead-weight is a DAgger task");
+        };
+        assert_eq!(&weighted_net, with_dead, "version 5's shape");
+        assert_eq!(weighted_dagger.dead_weight, 4.0);
+        assert_eq!(
+            mujoban_learn::planner::DaggerConfig {
+                seed: wide_dagger.seed,
+                dead_weight: wide_dagger.dead_weight,
+                ..weighted_dagger.clone()
+            },
+            wide_dagger,
+            "otherwise cpu-wide's settings"
+        );
+        assert!(
+            ![
+                dead2_dagger.seed,
+                dead3_dagger.seed,
+                dead4_dagger.seed,
+                dead5_dagger.seed,
+                wide_dagger.seed
+            ]
+            .contains(&weighted_dagger.seed),
             "other training levels"
         );
         assert_eq!(net, with_dead, "the fine-tuning keeps that network's shape");
