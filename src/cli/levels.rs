@@ -53,7 +53,9 @@ enum Command {
         #[arg(long)]
         moves: bool,
         /// Who plays: `solver` (the push-optimal search) or `learned` (the learned planner
-        /// alone, greedy, one attempt per level, compared with the solver's optimum).
+        /// alone, greedy, one attempt per level, compared with the solver's optimum; with a
+        /// dead head, the summary also checks its verdict on every push it weighed against
+        /// the solver).
         #[arg(long, default_value = "solver")]
         planner: LevelPlanner,
         /// The learned planner's model folder (default: the shipped `models/planner`).
@@ -234,7 +236,8 @@ fn solve_all(levels: &[NamedLevel], config: &SolverConfig, moves: bool) -> Resul
 }
 
 /// The learned planner alone on every level: greedy, one attempt, `max_steps` steps; each
-/// line compares with the solver's push-optimal solution.
+/// line compares with the solver's push-optimal solution, and the summary checks the dead
+/// head's verdicts (`planner::audit_dead`) when the network has one.
 fn play_all(
     levels: &[NamedLevel],
     config: &SolverConfig,
@@ -282,6 +285,23 @@ fn play_all(
             Ok(Some(Solver::new(padded.grid()).solve(&p.end, config).outcome))
         })
         .collect::<Result<_>>()?;
+    // The dead head's verdicts on the pushes weighed, checked by the solver.
+    let audits: Vec<mujoban_learn::planner::DeadAudit> = levels
+        .par_iter()
+        .zip(&played)
+        .map(|(l, p)| -> Result<_> {
+            let padded = l.level.padded(w, h)?;
+            Ok(mujoban_learn::planner::audit_dead(
+                padded.grid(),
+                &p.weighed,
+                config,
+            ))
+        })
+        .collect::<Result<_>>()?;
+    let mut audit = mujoban_learn::planner::DeadAudit::default();
+    for a in &audits {
+        audit.merge(a);
+    }
     let (mut solved, mut ratio_sum, mut compared) = (0usize, 0.0f64, 0usize);
     let (mut deadlocked, mut looping, mut wandering, mut unknown) = (0usize, 0usize, 0usize, 0usize);
     for (i, (((level, p), report), end)) in levels.iter().zip(&played).zip(&optimal).zip(&ends).enumerate() {
@@ -326,6 +346,23 @@ fn play_all(
         "failures: {deadlocked} deadlocked, {looping} in a loop while still solvable, \
          {wandering} still solvable without a loop, {unknown} beyond the solver's budget"
     );
+    if played.iter().any(|p| !p.weighed.is_empty()) {
+        let c = &audit.counts;
+        let pct = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{:.2}%", 100.0 * v));
+        println!(
+            "dead head, on every push open at each step from a position with a solution (the solver's answers): \
+             recall {} ({} of {} dead pushes called dead), precision {} ({} of {} calls); \
+             {} attempts pushed into a dead position; {} pushes beyond the solver's budget left out",
+            pct(c.recall()),
+            c.caught(),
+            c.dead(),
+            pct(c.precision()),
+            c.caught(),
+            c.called(),
+            audit.played_dead,
+            audit.unknown
+        );
+    }
     println!(
         "summary: {solved}/{} solved ({:.2}%) by the learned planner ({greedy:?} greedy{}, one attempt, {max_steps} steps); \
          pushes / solver's optimum on the solved: {:.3} (mean over {compared}); wall {:.2} s",

@@ -76,24 +76,18 @@ fn the_learned_planner_plays_level_files() {
         fc: 16,
         ..mujoban_learn::nn::DrcConfig::new(1, 1)
     };
-    let net = PlannerNet::init(shape, 1).unwrap();
+    let net = PlannerNet::init(shape.clone(), 1).unwrap();
     net.save(&dir.join("model")).unwrap();
+    let solve = |file: &str, model: &str, extra: &[&str]| {
+        let args = [
+            &["levels", "solve", file, "--planner", "learned", "--model", model][..],
+            extra,
+        ]
+        .concat();
+        String::from_utf8_lossy(&mujoban(&args, &dir).stdout).into_owned()
+    };
     for greedy in ["safe", "fresh", "legal", "any"] {
-        let played = mujoban(
-            &[
-                "levels",
-                "solve",
-                "set.txt",
-                "--planner",
-                "learned",
-                "--model",
-                "model",
-                "--greedy",
-                greedy,
-            ],
-            &dir,
-        );
-        let text = String::from_utf8_lossy(&played.stdout);
+        let text = solve("set.txt", "model", &["--greedy", greedy]);
         assert_eq!(text.matches("(solver: ").count(), 3, "{text}");
         assert!(
             text.contains("/3 solved") && text.contains("by the learned planner"),
@@ -103,7 +97,35 @@ fn the_learned_planner_plays_level_files() {
             text.to_lowercase().contains(&format!("({greedy} greedy")),
             "{text}"
         );
+        assert!(!text.contains("dead head"), "no dead head, no audit: {text}");
     }
+    // With a dead head (untrained) the summary checks its verdicts against the solver. An
+    // attempt ends deadlocked exactly when it pushed into a dead position.
+    let medium = mujoban(&["levels", "generate", "--difficulty", "4", "--count", "4"], &dir);
+    std::fs::write(dir.join("medium.txt"), &medium.stdout).unwrap();
+    PlannerNet::init(
+        mujoban_learn::nn::DrcConfig {
+            dead_head: true,
+            ..shape
+        },
+        2,
+    )
+    .unwrap()
+    .save(&dir.join("dead-model"))
+    .unwrap();
+    let text = solve("medium.txt", "dead-model", &[]);
+    let number_before = |tail: &str| -> u64 {
+        let at = text.find(tail).unwrap_or_else(|| panic!("no '{tail}' in {text}"));
+        let head = text[..at].trim_end();
+        head[head.rfind(' ').unwrap() + 1..].parse().unwrap()
+    };
+    assert!(text.contains("dead head, on every push open"), "{text}");
+    assert!(number_before(" dead pushes called dead") > 0, "{text}");
+    assert_eq!(
+        number_before(" attempts pushed into a dead position"),
+        number_before(" deadlocked,"),
+        "{text}"
+    );
     let e = mujoban_fails(
         &[
             "levels",

@@ -23,8 +23,9 @@
 mod config;
 mod dead;
 
+use super::dead_counts::DeadCounts;
 pub use config::DaggerConfig;
-use dead::{DeadCounts, dead_loss};
+use dead::dead_loss;
 
 use super::dataset::Dataset;
 use super::net::{Greedy, PlannerNet, choose};
