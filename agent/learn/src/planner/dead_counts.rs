@@ -6,8 +6,8 @@ use crate::planner::teacher::Deadlocks;
 use mujoban_levels::Action;
 use serde::{Deserialize, Serialize};
 
-/// Counts over the known moves of the samples seen: dead ones, those the head called dead
-/// (logit above 0), and both. Saved in checkpoints as `[truth, called, both]`.
+/// Counts over moves whose fate is known: dead ones, those the head called dead (logit
+/// above 0), and both. Saved in DAgger's checkpoints as `[truth, called, both]`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(from = "[u64; 3]", into = "[u64; 3]")]
 pub struct DeadCounts {

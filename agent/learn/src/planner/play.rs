@@ -1,7 +1,8 @@
 //! Greedy play of a [`PlannerNet`] in the abstract game: one attempt per level, the greedy
 //! action ([`Greedy`]) at every step, until the level is solved or the step limit is reached.
 //! Levels smaller than the network's grid are padded with walls the way the physical world
-//! pads them (`Level::padded`).
+//! pads them (`Level::padded`). Each attempt records the pushes open at each step with the
+//! dead head's verdicts ([`WeighedPush`]); [`audit_dead`] checks them against the solver.
 
 use super::dead_counts::DeadCounts;
 use super::net::{Greedy, PlannerNet, choose};
