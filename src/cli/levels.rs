@@ -272,39 +272,30 @@ fn play_all(
     bar.finish_and_clear();
     let wall = t0.elapsed();
     let optimal: Vec<_> = levels.par_iter().map(|l| solve(&l.level, config)).collect();
-    // Why each unsolved attempt failed: the solver on the position it ended in.
+    // Per attempt, with one solver on its padded grid: why it failed if it did (the solver on
+    // the position it ended in), and the dead head's verdicts on the pushes it weighed.
     let [h, w] = net.config().grid;
-    let ends: Vec<Option<Outcome>> = levels
-        .par_iter()
-        .zip(&played)
-        .map(|(l, p)| -> Result<Option<Outcome>> {
-            if p.solved {
-                return Ok(None);
-            }
-            let padded = l.level.padded(w, h)?;
-            Ok(Some(Solver::new(padded.grid()).solve(&p.end, config).outcome))
-        })
-        .collect::<Result<_>>()?;
-    // The dead head's verdicts on the pushes weighed, checked by the solver.
-    let audits: Vec<mujoban_learn::planner::DeadAudit> = levels
+    let checked: Vec<(Option<Outcome>, mujoban_learn::planner::DeadAudit)> = levels
         .par_iter()
         .zip(&played)
         .map(|(l, p)| -> Result<_> {
             let padded = l.level.padded(w, h)?;
-            Ok(mujoban_learn::planner::audit_dead(
-                padded.grid(),
-                &p.weighed,
-                config,
+            let solver = Solver::new(padded.grid());
+            let end = (!p.solved).then(|| solver.solve(&p.end, config).outcome);
+            Ok((
+                end,
+                mujoban_learn::planner::audit_dead(&solver, &p.weighed, config),
             ))
         })
         .collect::<Result<_>>()?;
     let mut audit = mujoban_learn::planner::DeadAudit::default();
-    for a in &audits {
+    for (_, a) in &checked {
         audit.merge(a);
     }
+    let ends = checked.iter().map(|(end, _)| end);
     let (mut solved, mut ratio_sum, mut compared) = (0usize, 0.0f64, 0usize);
     let (mut deadlocked, mut looping, mut wandering, mut unknown) = (0usize, 0usize, 0usize, 0usize);
-    for (i, (((level, p), report), end)) in levels.iter().zip(&played).zip(&optimal).zip(&ends).enumerate() {
+    for (i, (((level, p), report), end)) in levels.iter().zip(&played).zip(&optimal).zip(ends).enumerate() {
         let name = level.name.clone().unwrap_or_else(|| i.to_string());
         let best = match report.solution() {
             Some(s) => format!("solver: {} pushes, {} moves", s.pushes, s.moves.len()),

@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use mujoban_levels::encoding::CHANNELS;
 use mujoban_levels::rules::{self, Outcome};
 use mujoban_levels::solver::{Outcome as SolveOutcome, Solver};
-use mujoban_levels::{Action, Grid, Level, RewardConfig, SolverConfig, State};
+use mujoban_levels::{Action, Level, RewardConfig, SolverConfig, State};
 use std::collections::HashSet;
 
 /// A push the planner could have made at one step of an attempt, with its dead head's
@@ -151,13 +151,13 @@ impl DeadAudit {
     }
 }
 
-/// Checks the dead head's verdicts of one attempt (`weighed`, as [`PlayResult::weighed`],
-/// on `grid`, the padded grid played) against the solver under `config`: each push weighed
+/// Checks the dead head's verdicts of one attempt (`weighed`, as [`PlayResult::weighed`])
+/// against `solver`, on the padded grid played, under `config`: each push weighed
 /// is dead if the position it leads to has no solution. The audit ends with the position
 /// from which a push into a dead position was played: every position after it is dead too,
 /// and every move from there leads to a dead position whatever the head says.
-pub fn audit_dead(grid: &Grid, weighed: &[WeighedPush], config: &SolverConfig) -> DeadAudit {
-    let solver = Solver::new(grid);
+pub fn audit_dead(solver: &Solver, weighed: &[WeighedPush], config: &SolverConfig) -> DeadAudit {
+    let grid = solver.grid();
     let mut audit = DeadAudit::default();
     // The position a dead push was played from: its other pushes are still counted.
     let mut last: Option<State> = None;
@@ -212,7 +212,7 @@ mod tests {
             // After the dead push: not counted.
             push(after, Action::East, 3.0, false),
         ];
-        let audit = audit_dead(grid, &weighed, &SolverConfig::default());
+        let audit = audit_dead(&Solver::new(grid), &weighed, &SolverConfig::default());
         let c = audit.counts;
         assert_eq!((c.dead(), c.called(), c.caught()), (1, 1, 0), "{audit:?}");
         assert_eq!((c.recall(), c.precision()), (Some(0.0), Some(0.0)));
@@ -222,7 +222,7 @@ mod tests {
             push(start, Action::North, 2.0, false),
             push(start, Action::East, -2.0, true),
         ];
-        let audit = audit_dead(grid, &right, &SolverConfig::default());
+        let audit = audit_dead(&Solver::new(grid), &right, &SolverConfig::default());
         assert_eq!(
             (audit.counts.recall(), audit.counts.precision()),
             (Some(1.0), Some(1.0))
