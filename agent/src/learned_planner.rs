@@ -1,11 +1,12 @@
 //! The learned planner in the physical world: the DRC of `mujoban-learn` choosing each next
 //! instruction greedily from the slot's abstract state (true or estimated), by one of the
-//! [`Greedy`] rules (`Safe` unless told otherwise). The network is feed-forward, so
+//! [`Greedy`] rules (`acting.toml`'s, `Safe` unless told otherwise). The network is feed-forward, so
 //! replanning on a new state is just the next call; the only memory is the set of positions
 //! the episode has met, which `Greedy::Fresh` and `Greedy::Safe` read, and the moves that
 //! timed out ([`Planner::failed`]), which every rule but `Greedy::Any` avoids from the
 //! position they failed in while another move exists. The model folder's `acting.toml` may
-//! ask for the network's outputs averaged over the grid's symmetries ([`PlannerActing`]).
+//! ask for the network's outputs averaged over the grid's symmetries, and name the rule
+//! ([`PlannerActing`]).
 
 use crate::error::{Error, Result};
 use crate::planner::Planner;
@@ -26,6 +27,8 @@ pub struct PlannerActing {
     /// Whether the network's outputs are averaged over the eight symmetries of the grid
     /// (default `false`; [`PlannerNet::with_symmetries_averaged`]).
     pub average_symmetries: bool,
+    /// How the action is read from the outputs (default [`Greedy::Safe`]).
+    pub greedy: Greedy,
 }
 
 impl PlannerActing {
@@ -52,7 +55,7 @@ pub struct LearnedPlanner {
 impl LearnedPlanner {
     /// The planner whose model folder is `dir` (`net.toml` + `weights.bpk`, as
     /// `mujoban train planner` writes under `model/`), read as its `acting.toml` says
-    /// ([`PlannerActing`]).
+    /// ([`PlannerActing`]: the symmetries and the [`Greedy`] rule).
     pub fn load(dir: &Path) -> Result<LearnedPlanner> {
         if !mujoban_learn::run::has_weights(dir) {
             return Err(Error::NotTrained {
@@ -77,7 +80,7 @@ impl LearnedPlanner {
         }
         Ok(LearnedPlanner {
             net: Arc::new(net),
-            greedy: Greedy::default(),
+            greedy: acting.greedy,
             seen: HashSet::new(),
             last: None,
             failed: HashMap::new(),
@@ -152,13 +155,19 @@ mod tests {
     use crate::models::ACTING_FILE;
 
     #[test]
-    fn acting_reads_the_symmetry_average_defaults_without_a_file_and_names_a_bad_key() {
+    fn acting_reads_the_symmetry_average_and_the_rule_defaults_without_a_file_and_names_a_bad_key() {
         let dir = std::env::temp_dir().join(format!("mujoban-planner-acting-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         assert!(!PlannerActing::load(&dir).unwrap().average_symmetries);
         std::fs::write(dir.join(ACTING_FILE), "average_symmetries = true\n").unwrap();
         assert!(PlannerActing::load(&dir).unwrap().average_symmetries);
+        assert_eq!(PlannerActing::load(&dir).unwrap().greedy, Greedy::Safe);
+        std::fs::write(dir.join(ACTING_FILE), "greedy = \"checked\"\n").unwrap();
+        assert_eq!(PlannerActing::load(&dir).unwrap().greedy, Greedy::Checked);
+        std::fs::write(dir.join(ACTING_FILE), "greedy = \"sure\"\n").unwrap();
+        let err = PlannerActing::load(&dir).unwrap_err().to_string();
+        assert!(err.contains(ACTING_FILE) && err.contains("sure"), "{err}");
         std::fs::write(dir.join(ACTING_FILE), "symmetries = 8\n").unwrap();
         let err = PlannerActing::load(&dir).unwrap_err().to_string();
         assert!(err.contains(ACTING_FILE) && err.contains("symmetries"), "{err}");

@@ -153,8 +153,9 @@ impl FromStr for ControllerKind {
 /// How a built agent's learned modules act, beyond which modules it has.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct AgentOptions {
-    /// How a learned planner reads its action (default [`Greedy::Safe`]).
-    pub planner_greedy: Greedy,
+    /// How a learned planner reads its action (default `None`: what the planner's
+    /// `acting.toml` says, else [`Greedy::Safe`]; [`crate::PlannerActing::greedy`]).
+    pub planner_greedy: Option<Greedy>,
     /// Whether a learned planner averages its network's outputs over the grid's symmetries
     /// (default `None`: what the planner's `acting.toml` says;
     /// [`crate::PlannerActing::average_symmetries`]).
@@ -182,7 +183,7 @@ pub struct AgentOptions {
 impl Default for AgentOptions {
     fn default() -> Self {
         AgentOptions {
-            planner_greedy: Greedy::default(),
+            planner_greedy: None,
             planner_symmetries: None,
             failure_feedback: true,
             look_around_steps: None,
@@ -211,8 +212,10 @@ pub fn build_agent_with(spec: AgentSpec, options: AgentOptions) -> Result<Box<dy
     let make_planner: Factory<dyn Planner> = match spec.planner {
         PlannerKind::Oracle => Box::new(|| Box::new(OraclePlanner::default())),
         PlannerKind::Learned => {
-            let mut planner =
-                LearnedPlanner::load(&module_dir("planner"))?.with_greedy(options.planner_greedy);
+            let mut planner = LearnedPlanner::load(&module_dir("planner"))?;
+            if let Some(greedy) = options.planner_greedy {
+                planner = planner.with_greedy(greedy);
+            }
             if let Some(on) = options.planner_symmetries {
                 planner = planner.with_symmetries_averaged(on);
             }

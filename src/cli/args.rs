@@ -26,12 +26,14 @@ pub struct AgentArgs {
     /// What executes instructions: `scripted` or `learned`.
     #[arg(long, default_value = "scripted")]
     controller: ControllerKind,
-    /// How a learned planner reads its action: `safe` (as `fresh`, first skipping moves the
-    /// network's dead head calls dead), `fresh` (the best move that moves something and
-    /// leads to a position the episode has not planned from), `legal` (the best move that
-    /// moves something) or `any` (the raw argmax).
-    #[arg(long, default_value = "safe")]
-    planner_greedy: GreedyArg,
+    /// How a learned planner reads its action (default: the planner's `acting.toml`, else
+    /// `safe`): `checked` (as `safe`, first skipping pushes the solver's pruning rules prove
+    /// dead), `safe` (as `fresh`, first skipping moves the network's dead head calls dead),
+    /// `fresh` (the best move that moves something and leads to a position the episode has
+    /// not planned from), `legal` (the best move that moves something) or `any` (the raw
+    /// argmax).
+    #[arg(long)]
+    planner_greedy: Option<GreedyArg>,
     /// Whether a learned planner averages its network's outputs over the eight symmetries
     /// of the grid (default: the planner's `acting.toml`).
     #[arg(long, value_name = "BOOL")]
@@ -67,6 +69,9 @@ pub struct AgentArgs {
 pub enum GreedyArg {
     /// As `fresh`, first skipping the moves the network's dead head calls dead.
     Safe,
+    /// As `safe`, first skipping the pushes the solver's pruning rules prove dead (dead
+    /// squares, frozen boxes, no box-target assignment): a hand-written check, not learned.
+    Checked,
     /// The best move that changes the position and leads somewhere new in the attempt.
     Fresh,
     /// The best move that changes the position.
@@ -79,6 +84,7 @@ impl From<GreedyArg> for Greedy {
     fn from(g: GreedyArg) -> Self {
         match g {
             GreedyArg::Safe => Greedy::Safe,
+            GreedyArg::Checked => Greedy::Checked,
             GreedyArg::Fresh => Greedy::Fresh,
             GreedyArg::Legal => Greedy::Legal,
             GreedyArg::Any => Greedy::Any,
@@ -107,7 +113,7 @@ impl AgentArgs {
     pub fn build(&self) -> Result<Box<dyn Agent>> {
         let spec = self.spec()?;
         let options = AgentOptions {
-            planner_greedy: self.planner_greedy.into(),
+            planner_greedy: self.planner_greedy.map(Into::into),
             planner_symmetries: self.planner_symmetries,
             failure_feedback: !self.no_failure_feedback,
             look_around_steps: self.look_around,

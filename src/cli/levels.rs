@@ -64,12 +64,14 @@ enum Command {
         /// Step limit of a learned planner's attempt.
         #[arg(long, default_value_t = 120)]
         max_steps: u32,
-        /// How the learned planner's greedy action is read: `safe` (as the agent acts: as
-        /// `fresh`, first skipping moves the network's dead head calls dead), `fresh` (the
-        /// best move that moves something and leads to a position not met before in the
-        /// attempt), `legal` (the best move that moves something) or `any` (the raw argmax).
-        #[arg(long, default_value = "safe")]
-        greedy: GreedyArg,
+        /// How the learned planner's greedy action is read (default: the model folder's
+        /// `acting.toml`, as the agents, else `safe`): `checked` (as `safe`, first skipping
+        /// pushes the solver's pruning rules prove dead), `safe` (as `fresh`, first skipping
+        /// moves the network's dead head calls dead), `fresh` (the best move that moves
+        /// something and leads to a position not met before in the attempt), `legal` (the
+        /// best move that moves something) or `any` (the raw argmax).
+        #[arg(long)]
+        greedy: Option<GreedyArg>,
         /// Whether the learned planner averages its network's outputs over the eight
         /// symmetries of the grid (default: the model folder's `acting.toml`, as the agents).
         #[arg(long, value_name = "BOOL")]
@@ -132,7 +134,14 @@ pub fn run(args: Args) -> Result<()> {
                 LevelPlanner::Solver => solve_all(&levels, &config, moves),
                 LevelPlanner::Learned => {
                     let dir = model.unwrap_or_else(|| mujoban_agent::models::module_dir("planner"));
-                    play_all(&levels, &config, &dir, max_steps, greedy.into(), symmetries)
+                    play_all(
+                        &levels,
+                        &config,
+                        &dir,
+                        max_steps,
+                        greedy.map(Into::into),
+                        symmetries,
+                    )
                 }
             }
         }
@@ -243,11 +252,12 @@ fn play_all(
     config: &SolverConfig,
     model: &Path,
     max_steps: u32,
-    greedy: mujoban_learn::planner::Greedy,
+    greedy: Option<mujoban_learn::planner::Greedy>,
     symmetries: Option<bool>,
 ) -> Result<()> {
     let acting = mujoban_agent::PlannerActing::load(model)?;
     let averaged = symmetries.unwrap_or(acting.average_symmetries);
+    let greedy = greedy.unwrap_or(acting.greedy);
     let net = mujoban_learn::planner::PlannerNet::load(model)
         .with_context(|| {
             format!(

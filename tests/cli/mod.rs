@@ -86,7 +86,7 @@ fn the_learned_planner_plays_level_files() {
         .concat();
         String::from_utf8_lossy(&mujoban(&args, &dir).stdout).into_owned()
     };
-    for greedy in ["safe", "fresh", "legal", "any"] {
+    for greedy in ["checked", "safe", "fresh", "legal", "any"] {
         let text = solve("set.txt", "model", &["--greedy", greedy]);
         assert_eq!(text.matches("(solver: ").count(), 3, "{text}");
         assert!(
@@ -126,6 +126,15 @@ fn the_learned_planner_plays_level_files() {
         number_before(" deadlocked,"),
         "{text}"
     );
+    // Without `--greedy` the rule is the model folder's `acting.toml`'s, as in the agents.
+    assert!(text.contains("(Safe greedy"), "no acting.toml: safe; {text}");
+    std::fs::write(
+        dir.join("dead-model").join("acting.toml"),
+        "greedy = \"checked\"\n",
+    )
+    .unwrap();
+    let text = solve("medium.txt", "dead-model", &[]);
+    assert!(text.contains("(Checked greedy"), "{text}");
     let e = mujoban_fails(
         &[
             "levels",

@@ -82,7 +82,7 @@ fn checkpoint_contents(run: &RunDir, shape: &DrcConfig) -> (Vec<Vec<f32>>, Vec<u
 /// for bit where the uninterrupted run ends: network, dataset, generator, envs and counters.
 /// The run uses the `cpu` preset's player readout and symmetry augmentation, and the dead
 /// head of `cpu-dead` (its deadlock bits in the dataset). It is checked twice: with the raw
-/// argmax as the student's rule, and with the agents' `safe` rule (which remembers each
+/// argmax as the student's rule, and with the `safe` rule (which remembers each
 /// episode's positions across the cut) and the teacher starting at a share of 0.6; the two
 /// runs collect different datasets.
 #[test]

@@ -59,6 +59,48 @@ impl Solver {
         })
     }
 
+    /// Whether a push that left a box on `to`, giving the boxes `boxes` (which include `to`),
+    /// made a position the search prunes: `to` is a dead square, the push froze a box off a
+    /// target, or no assignment of boxes to targets exists. Each is a proven deadlock (`true`
+    /// means the position can never be solved; `false` does not mean it can). Positions with
+    /// a box on the grid's outer ring (which no level has, but an estimate may) are never
+    /// called dead here, as the rules need the walls around each box.
+    pub fn pruned_after_push(&self, boxes: &Bits, to: usize) -> bool {
+        self.enclosed(boxes)
+            && (self.dead_or_frozen(self.dist.dead_squares(), boxes, to) || self.unmatched(boxes))
+    }
+
+    /// Whether the boxes `boxes` already stand in a position the search would prune, by the
+    /// rules of [`Solver::pruned_after_push`] applied to every box: then every push from it
+    /// is pruned too. (For an estimated position this says the estimate is wrong rather
+    /// than that the game is lost.)
+    pub fn pruned(&self, boxes: &Bits) -> bool {
+        let dead = self.dist.dead_squares();
+        self.enclosed(boxes)
+            && (boxes.iter().any(|b| self.dead_or_frozen(dead, boxes, b)) || self.unmatched(boxes))
+    }
+
+    /// Whether every box is off the grid's outer ring (the rules need the walls around it).
+    fn enclosed(&self, boxes: &Bits) -> bool {
+        let (h, w) = (self.grid.height(), self.grid.width());
+        boxes.iter().all(|c| {
+            let (r, col) = self.grid.row_col(c);
+            r > 0 && col > 0 && r + 1 < h && col + 1 < w
+        })
+    }
+
+    /// Whether no assignment of the boxes `boxes` to the targets exists.
+    fn unmatched(&self, boxes: &Bits) -> bool {
+        let list: Vec<usize> = boxes.iter().collect();
+        self.bound(&mut Matcher::new(list.len()), &list).is_none()
+    }
+
+    /// The two local rules of [`Solver::pruned_after_push`]: `to` is one of the `dead`
+    /// squares, or the push froze a box off a target.
+    fn dead_or_frozen(&self, dead: &Bits, boxes: &Bits, to: usize) -> bool {
+        dead.contains(to) || is_freeze_deadlock(&self.grid, dead, boxes, to)
+    }
+
     /// Searches for a push-optimal solution from `start`.
     pub fn solve(&self, start: &State, config: &SolverConfig) -> Report {
         let t0 = Instant::now();
@@ -128,17 +170,13 @@ impl Solver {
                 for dir in Direction::ALL {
                     let from = grid.neighbour(b, dir.opposite()).expect("enclosed");
                     let to = grid.neighbour(b, dir).expect("enclosed");
-                    if !reach.contains(from)
-                        || grid.is_wall(to)
-                        || node.boxes.contains(to)
-                        || dead.contains(to)
-                    {
+                    if !reach.contains(from) || grid.is_wall(to) || node.boxes.contains(to) {
                         continue;
                     }
                     let mut boxes = node.boxes;
                     boxes.remove(b);
                     boxes.insert(to);
-                    if is_freeze_deadlock(grid, &dead, &boxes, to) {
+                    if self.dead_or_frozen(&dead, &boxes, to) {
                         continue;
                     }
                     let child_g = g + 1;
@@ -278,6 +316,38 @@ mod tests {
         let s = r.solution().expect("solvable");
         assert!(replay(&level, &s.moves), "moves {}", s.lurd());
         assert_eq!(s.pushes, 4);
+    }
+
+    #[test]
+    fn pushes_the_search_prunes_are_called_dead_and_others_not() {
+        // Targets at (1, 4) and (3, 4); the boxes below are placed by hand.
+        let level: Level = "#######\n#   .##\n# @$  #\n#  $. #\n#######".parse().unwrap();
+        let g = level.grid();
+        let solver = Solver::new(g);
+        let boxes = |cells: &[(usize, usize)]| {
+            let mut b = Bits::EMPTY;
+            for &(r, c) in cells {
+                b.insert(g.index(r, c));
+            }
+            b
+        };
+        let dead = |cells: &[(usize, usize)], (r, c): (usize, usize)| {
+            solver.pruned_after_push(&boxes(cells), g.index(r, c))
+        };
+        // A corner off a target is a dead square.
+        assert!(dead(&[(1, 1), (3, 3)], (1, 1)));
+        // Two boxes side by side against the top wall freeze each other, neither on a target,
+        // though each cell alone is live.
+        assert!(dead(&[(1, 2), (1, 3)], (1, 3)));
+        assert!(!dead(&[(1, 3), (3, 3)], (1, 3)));
+        assert!(!dead(&[(2, 4), (3, 3)], (2, 4)));
+        // A box on the outer ring (only an estimate has one) is never called dead.
+        assert!(!dead(&[(0, 3), (3, 3)], (0, 3)));
+        // Whole positions: the same rules on every box.
+        assert!(solver.pruned(&boxes(&[(1, 1), (3, 3)])));
+        assert!(solver.pruned(&boxes(&[(1, 2), (1, 3)])));
+        assert!(!solver.pruned(&boxes(&[(2, 4), (3, 3)])));
+        assert!(!solver.pruned(&level.state().boxes));
     }
 
     #[test]

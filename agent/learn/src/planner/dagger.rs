@@ -6,7 +6,7 @@
 //! label; the position and label go into the aggregated [`Dataset`], and the action executed is
 //! the teacher's with probability beta (decaying linearly from `teacher_start` to 0 over
 //! `teacher_decay_steps` env steps), otherwise the student's move as its `student` rule reads
-//! it (the raw argmax, or e.g. the agents' `safe` rule, which remembers the episode's
+//! it (the raw argmax, or e.g. the `safe` rule, which remembers the episode's
 //! positions), or with probability `explore` a random move. An episode ends when the level is
 //! solved, at `max_steps`, or when the teacher finds the position unsolvable (a deadlock). The
 //! learner minimises the cross-entropy of the DRC's policy against the labels on uniform
@@ -286,7 +286,7 @@ impl DaggerTrainer {
 
     /// Whether the student's rule reads the episode's positions.
     fn remembers(&self) -> bool {
-        matches!(self.config.student, Greedy::Fresh | Greedy::Safe)
+        self.config.student.remembers()
     }
 
     /// Puts `level` in `slot` at `steps` steps taken, with its position the first seen.

@@ -8,6 +8,7 @@ use crate::nn::{Drc, DrcConfig};
 use burn::module::Module;
 use burn::prelude::*;
 use mujoban_levels::rules::{self, Outcome};
+use mujoban_levels::solver::Solver;
 use mujoban_levels::{Action, Grid, State};
 use serde::{Deserialize, Serialize};
 use std::collections::HashSet;
@@ -196,11 +197,26 @@ pub enum Greedy {
     /// planner acts this way unless told otherwise.
     #[default]
     Safe,
+    /// As [`Greedy::Safe`], but first skipping the pushes the solver's own pruning rules
+    /// prove dead ([`Solver::pruned_after_push`]: onto a dead square, freezing a box off a
+    /// target, or leaving no assignment of boxes to targets), before anything else is
+    /// weighed, unless the rules prove the position itself dead already ([`Solver::pruned`];
+    /// then it is `Safe`). A hand-written check on top of the network (the rules a Sokoban
+    /// solver prunes with), not something it learned; the paper's planner has none.
+    Checked,
+}
+
+impl Greedy {
+    /// Whether the rule reads the attempt's positions (`Fresh`, `Safe` and `Checked`).
+    pub fn remembers(self) -> bool {
+        matches!(self, Greedy::Fresh | Greedy::Safe | Greedy::Checked)
+    }
 }
 
 /// The greedy action of one row of policy logits on the position `state` of `grid`. `dead`
-/// is the row's deadlock logits, if the network has a dead head; only [`Greedy::Safe`] reads
-/// it. `seen` holds the positions this attempt has been in; only `Fresh` and `Safe` read it.
+/// is the row's deadlock logits, if the network has a dead head; only [`Greedy::Safe`] and
+/// [`Greedy::Checked`] read it. `seen` holds the positions this attempt has been in; only
+/// `Fresh`, `Safe` and `Checked` read it.
 pub fn choose(
     logits: &[f32],
     dead: Option<&[f32]>,
@@ -227,33 +243,40 @@ pub fn choose_avoiding(
     if greedy == Greedy::Any {
         return argmax(logits);
     }
-    let remembers = matches!(greedy, Greedy::Fresh | Greedy::Safe);
-    let avoids_dead = greedy == Greedy::Safe;
-    // Each moving action's rank: (not avoided, not called dead, new, logit), compared in
-    // that order.
-    let mut best: Option<(bool, bool, bool, Action)> = None;
+    let remembers = greedy.remembers();
+    let avoids_dead = matches!(greedy, Greedy::Safe | Greedy::Checked);
+    // On a position the rules already prove dead every push is pruned, and the proof says
+    // nothing about which to play (on an estimated position, that the estimate is wrong).
+    let solver = (greedy == Greedy::Checked)
+        .then(|| Solver::new(grid))
+        .filter(|solver| !solver.pruned(&state.boxes));
+    // Each moving action's rank: (not proven dead, not avoided, not called dead, new,
+    // logit), compared in that order.
+    let mut best: Option<([bool; 4], Action)> = None;
     for action in Action::ALL {
         let mut next = *state;
-        if matches!(
-            rules::apply(grid, &mut next, action),
-            Outcome::Stayed | Outcome::Blocked
-        ) {
+        let outcome = rules::apply(grid, &mut next, action);
+        if matches!(outcome, Outcome::Stayed | Outcome::Blocked) {
             continue;
         }
+        let live = match (&solver, outcome) {
+            (Some(solver), Outcome::Pushed { to, .. }) => !solver.pruned_after_push(&next.boxes, to),
+            _ => true,
+        };
         let safe = !(avoids_dead && dead.is_some_and(|d| d[action.index()] > 0.0));
         let new = remembers && !seen.contains(&next);
         let free = !avoid.contains(&action);
-        let better = best.is_none_or(|(f, s, n, b)| {
-            (free, safe, new)
-                .cmp(&(f, s, n))
+        let rank = [live, free, safe, new];
+        let better = best.is_none_or(|(r, b)| {
+            rank.cmp(&r)
                 .then(logits[action.index()].total_cmp(&logits[b.index()]))
                 .is_gt()
         });
         if better {
-            best = Some((free, safe, new, action));
+            best = Some((rank, action));
         }
     }
-    best.map_or(Action::Stay, |(_, _, _, a)| a)
+    best.map_or(Action::Stay, |(_, a)| a)
 }
 
 /// The action of the largest logit (the first on ties).
@@ -337,6 +360,40 @@ mod tests {
             ),
             Action::West
         );
+    }
+
+    #[test]
+    fn checked_greedy_skips_pushes_the_solver_proves_dead_before_all_else() {
+        // North pushes the box against the top wall, where no target can be reached.
+        let level: Level = "#######\n#     #\n#.  $ #\n#   @ #\n#######\n".parse().unwrap();
+        let (g, s) = (level.grid(), level.state());
+        let none = HashSet::new();
+        let logits = [5.0, 2.0, 0.0, 3.0, 0.0];
+        assert_eq!(choose(&logits, None, g, s, Greedy::Safe, &none), Action::North);
+        assert_eq!(choose(&logits, None, g, s, Greedy::Checked, &none), Action::West);
+        // The proof outranks the dead head and the list of moves to avoid.
+        let dead = [-1.0, -1.0, -1.0, 1.0, -1.0];
+        assert_eq!(
+            choose_avoiding(
+                &logits,
+                Some(&dead),
+                g,
+                s,
+                Greedy::Checked,
+                &none,
+                &[Action::East]
+            ),
+            Action::West
+        );
+        assert_eq!(
+            choose(&logits, Some(&dead), g, s, Greedy::Checked, &none),
+            Action::East
+        );
+        // From a position already proven dead (a second box in the top-left corner) the
+        // rules say nothing and the choice is Safe's.
+        let lost: Level = "#######\n#$    #\n#.  $ #\n#.  @ #\n#######\n".parse().unwrap();
+        let (g, s) = (lost.grid(), lost.state());
+        assert_eq!(choose(&logits, None, g, s, Greedy::Checked, &none), Action::North);
     }
 
     #[test]

@@ -30,9 +30,10 @@ pub struct DaggerConfig {
     /// A stage that continues a trained network may start lower.
     pub teacher_start: f64,
     /// How the student's executed move is read from its outputs (default
-    /// [`Greedy::Any`], the raw argmax). [`Greedy::Safe`] is the rule the agents act by, so
-    /// the student then visits the positions the deployed planner meets; `Fresh` and `Safe`
-    /// remember each episode's positions (saved with checkpoints).
+    /// [`Greedy::Any`], the raw argmax). The rule the agents act by (the planner's
+    /// `acting.toml`; `Checked` for the shipped one) has the student visit the positions the
+    /// deployed planner meets; `Fresh`, `Safe` and `Checked` remember each episode's
+    /// positions (saved with checkpoints).
     pub student: Greedy,
     /// Share of the student's steps replaced by a random move (default 0.05).
     pub explore: f64,
