@@ -1,12 +1,12 @@
 //! The learned planner in the physical world: the DRC of `mujoban-learn` choosing each next
 //! instruction greedily from the slot's abstract state (true or estimated), by one of the
-//! [`Greedy`] rules (`acting.toml`'s, `Safe` unless told otherwise). The network is feed-forward, so
-//! replanning on a new state is just the next call; the only memory is the set of positions
-//! the episode has met, which `Greedy::Fresh` and `Greedy::Safe` read, and the moves that
-//! timed out ([`Planner::failed`]), which every rule but `Greedy::Any` avoids from the
-//! position they failed in while another move exists. The model folder's `acting.toml` may
-//! ask for the network's outputs averaged over the grid's symmetries, and name the rule
-//! ([`PlannerActing`]).
+//! [`Greedy`] rules (the model folder's `acting.toml` names it; `Safe` where it does not).
+//! The network is feed-forward, so replanning on a new state is just the next call; the
+//! only memory is the set of positions the episode has met, which every rule but
+//! `Greedy::Any` and `Greedy::Legal` reads ([`Greedy::remembers`]), and the moves that timed
+//! out ([`Planner::failed`]), which every rule but `Greedy::Any` avoids from the position
+//! they failed in while another move exists. The `acting.toml` may also ask for the
+//! network's outputs averaged over the grid's symmetries ([`PlannerActing`]).
 
 use crate::error::{Error, Result};
 use crate::planner::Planner;
