@@ -62,11 +62,11 @@ impl Solver {
     /// Whether a push that left a box on `to`, giving the boxes `boxes` (which include `to`),
     /// made a position the search prunes: `to` is a dead square, the push froze a box off a
     /// target, or no assignment of boxes to targets exists. Each is a proven deadlock (`true`
-    /// means the position can never be solved; `false` does not mean it can). Positions with
-    /// a box on the grid's outer ring (which no level has, but an estimate may) are never
-    /// called dead here, as the rules need the walls around each box.
+    /// means the position can never be solved; `false` does not mean it can). Positions no
+    /// level has but an estimate may (a box on the grid's outer ring, or not as many boxes
+    /// as targets) are never called dead here, as the rules assume a level's shape.
     pub fn pruned_after_push(&self, boxes: &Bits, to: usize) -> bool {
-        self.enclosed(boxes)
+        self.level_shaped(boxes)
             && (self.dead_or_frozen(self.dist.dead_squares(), boxes, to) || self.unmatched(boxes))
     }
 
@@ -76,17 +76,20 @@ impl Solver {
     /// than that the game is lost.)
     pub fn pruned(&self, boxes: &Bits) -> bool {
         let dead = self.dist.dead_squares();
-        self.enclosed(boxes)
+        self.level_shaped(boxes)
             && (boxes.iter().any(|b| self.dead_or_frozen(dead, boxes, b)) || self.unmatched(boxes))
     }
 
-    /// Whether every box is off the grid's outer ring (the rules need the walls around it).
-    fn enclosed(&self, boxes: &Bits) -> bool {
+    /// Whether `boxes` are as many as the targets and all off the grid's outer ring, as in
+    /// every level (the freeze test needs the walls around each box, the matching one box
+    /// per target).
+    fn level_shaped(&self, boxes: &Bits) -> bool {
         let (h, w) = (self.grid.height(), self.grid.width());
-        boxes.iter().all(|c| {
-            let (r, col) = self.grid.row_col(c);
-            r > 0 && col > 0 && r + 1 < h && col + 1 < w
-        })
+        boxes.len() == self.dist.targets().len()
+            && boxes.iter().all(|c| {
+                let (r, col) = self.grid.row_col(c);
+                r > 0 && col > 0 && r + 1 < h && col + 1 < w
+            })
     }
 
     /// Whether no assignment of the boxes `boxes` to the targets exists.
@@ -341,8 +344,12 @@ mod tests {
         assert!(dead(&[(1, 2), (1, 3)], (1, 3)));
         assert!(!dead(&[(1, 3), (3, 3)], (1, 3)));
         assert!(!dead(&[(2, 4), (3, 3)], (2, 4)));
-        // A box on the outer ring (only an estimate has one) is never called dead.
+        // Positions only an estimate has are never called dead: a box on the outer ring, or
+        // not as many boxes as targets (even with a box in a corner).
         assert!(!dead(&[(0, 3), (3, 3)], (0, 3)));
+        assert!(!dead(&[(1, 1)], (1, 1)));
+        assert!(!dead(&[(1, 1), (2, 2), (3, 3)], (1, 1)));
+        assert!(!solver.pruned(&boxes(&[(1, 1), (2, 2), (3, 3)])));
         // Whole positions: the same rules on every box.
         assert!(solver.pruned(&boxes(&[(1, 1), (3, 3)])));
         assert!(solver.pruned(&boxes(&[(1, 2), (1, 3)])));
