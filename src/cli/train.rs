@@ -519,21 +519,7 @@ mod tests {
         );
         // The dead-weight trial: `cpu-wide`'s settings on version 5's own network, the dead
         // head's loss weighed 4, on levels no stage before trained on.
-        let weighted = task(
-            load_config(
-                Some(&preset_name("planner", Some("cpu-dead-weight")).unwrap()),
-                None,
-            )
-            .unwrap(),
-        );
-        let Task::Planner {
-            net: weighted_net,
-            dagger: weighted_dagger,
-        } = weighted.task
-        else {
-            panic!("cpu-dead-weight is a DAgger task");
-        };
-        assert_eq!(&weighted_net, with_dead, "version 5's shape");
+        let weighted_dagger = further("cpu-dead-weight", "../runs/planner-dead-3/model");
         assert_eq!(weighted_dagger.dead_weight, 4.0);
         assert_eq!(
             mujoban_learn::planner::DaggerConfig {
