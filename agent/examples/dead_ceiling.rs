@@ -11,12 +11,11 @@
 //!
 //! `cargo run --release -p mujoban-agent --example dead_ceiling -- N head|oracle`
 
-use mujoban_learn::planner::PlannerNet;
 use mujoban_learn::planner::net::{Greedy, choose};
+use mujoban_learn::planner::{PlannerNet, Visits};
 use mujoban_levels::rules::{self, Outcome as Move};
 use mujoban_levels::solver::{Outcome, Solver};
 use mujoban_levels::{Action, Difficulty, SolverConfig, State, generate};
-use std::collections::HashSet;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -47,7 +46,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let grid = level.grid();
         let solver = Solver::new(grid);
         let mut state: State = *level.state();
-        let mut seen = HashSet::from([state]);
+        let mut seen = Visits::starting_at(state);
         let mut done = false;
         for _ in 0..MAX_STEPS {
             mujoban_levels::encoding::encode(grid, &state, &mut obs);
@@ -70,7 +69,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             };
             let action = choose(&logits, Some(&dead), grid, &state, Greedy::Safe, &seen);
             rules::apply(grid, &mut state, action);
-            seen.insert(state);
+            seen.enter(state);
             if rules::is_solved(grid, &state) {
                 done = true;
                 break;

@@ -10,13 +10,13 @@
 
 use crate::error::{Error, Result};
 use crate::planner::Planner;
-use mujoban_learn::planner::PlannerNet;
 use mujoban_learn::planner::net::{Greedy, argmax as choose_any, choose_avoiding};
+use mujoban_learn::planner::{PlannerNet, Visits};
 use mujoban_levels::State;
 use mujoban_sim::ObsView;
 use mujoban_sim::instruction::Instruction;
 use serde::{Deserialize, Serialize};
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -45,7 +45,7 @@ pub struct LearnedPlanner {
     net: Arc<PlannerNet>,
     greedy: Greedy,
     /// The positions planned from since the last reset.
-    seen: HashSet<State>,
+    seen: Visits,
     /// The last position planned from and the move chosen there.
     last: Option<(State, Instruction)>,
     /// Per position, the moves that timed out from it since the last reset.
@@ -81,7 +81,7 @@ impl LearnedPlanner {
         Ok(LearnedPlanner {
             net: Arc::new(net),
             greedy: acting.greedy,
-            seen: HashSet::new(),
+            seen: Visits::new(),
             last: None,
             failed: HashMap::new(),
         })
@@ -126,7 +126,7 @@ impl Planner for LearnedPlanner {
             .expect("the input shape was checked at load: 10x10x4 abstract states");
         match obs.abstract_view().decode() {
             Some((grid, state)) => {
-                self.seen.insert(state);
+                self.seen.enter(state);
                 let avoid = self.failed.get(&state).map_or(&[][..], Vec::as_slice);
                 let action = choose_avoiding(
                     &logits,

@@ -5,11 +5,11 @@
 use mujoban_agent::{LearnedPlanner, Planner};
 use mujoban_learn::nn::DrcConfig;
 use mujoban_learn::planner::PlannerNet;
+use mujoban_learn::planner::Visits;
 use mujoban_learn::planner::net::{Greedy, choose};
 use mujoban_levels::encoding::{ABSTRACT_LEN, encode};
 use mujoban_levels::{Difficulty, generate};
 use mujoban_sim::{EnvConfig, LevelSource, VecEnv};
-use std::collections::HashSet;
 
 /// A small untrained planner network of seed `seed`, saved to a scratch model folder, and
 /// the learned planner loaded from it reading its action by `Greedy::Legal`.
@@ -60,7 +60,7 @@ fn learned_planner_sees_the_world_as_the_abstract_game_does() {
             padded.grid(),
             padded.state(),
             Greedy::Legal,
-            &HashSet::new(),
+            &Visits::new(),
         );
         assert_eq!(planner.plan(&view), want, "difficulty {difficulty}");
     }

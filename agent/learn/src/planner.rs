@@ -17,6 +17,7 @@ pub mod net;
 pub mod play;
 pub mod symmetry;
 pub mod teacher;
+pub mod visits;
 
 pub use dagger::{DaggerConfig, DaggerCounters, DaggerTrainer, GreedyEval, evaluate_greedy};
 pub use dead_counts::DeadCounts;
@@ -24,3 +25,4 @@ pub use mpo::PlannerMpoConfig;
 pub use net::{Greedy, PlannerNet};
 pub use play::{DeadAudit, PlayResult, WeighedPush, audit_dead, play_greedy};
 pub use teacher::{Deadlocks, Label, Teacher};
+pub use visits::Visits;

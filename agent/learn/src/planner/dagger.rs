@@ -32,6 +32,7 @@ use super::net::{Greedy, PlannerNet, choose};
 use super::play::play_greedy;
 use super::symmetry::Symmetry;
 use super::teacher::{Label, Teacher};
+use super::visits::Visits;
 use crate::env::{eval_seed, train_seed};
 use crate::error::{Error, Result};
 use crate::nn::input::abstract_states;
@@ -52,7 +53,6 @@ use mujoban_levels::{Action, Difficulty, Level, SokobanEnv, SokobanEnvConfig, St
 use rand::Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::collections::HashSet;
 
 /// Counters of a DAgger run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -90,9 +90,14 @@ struct Window {
 struct Slot {
     level: String,
     steps: u32,
-    /// The positions of the slot's episode so far (only with a student rule that remembers).
-    #[serde(default)]
+    /// The positions of the slot's episode so far, each entered once (checkpoints written
+    /// before the rules counted entries; read only when `visits` is empty).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     seen: Vec<State>,
+    /// The positions of the slot's episode so far with their entry counts (only with a
+    /// student rule that remembers).
+    #[serde(default)]
+    visits: Vec<(State, u32)>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -157,7 +162,7 @@ pub struct DaggerTrainer {
     solvers: Vec<Solver>,
     /// Per slot, the positions of its episode so far (kept only for a student rule that
     /// remembers them).
-    seen: Vec<HashSet<State>>,
+    seen: Vec<Visits>,
     counters: DaggerCounters,
     window: Window,
     log: RunLog,
@@ -215,7 +220,7 @@ impl DaggerTrainer {
             teacher: Teacher::new(config.teacher_nodes),
             rng: SeededRng::new(config.seed ^ 0x00da_66e5),
             solvers: Vec::new(),
-            seen: vec![HashSet::new(); config.envs],
+            seen: vec![Visits::new(); config.envs],
             envs: vec![placeholder; config.envs],
             counters: DaggerCounters::default(),
             window: Window::default(),
@@ -257,7 +262,11 @@ impl DaggerTrainer {
             })?;
             t.start(i, &level, s.steps);
             if t.remembers() {
-                t.seen[i] = s.seen.iter().copied().collect();
+                t.seen[i] = if s.visits.is_empty() {
+                    s.seen.iter().map(|&p| (p, 1)).collect()
+                } else {
+                    s.visits.iter().copied().collect()
+                };
             }
         }
         t.counters = saved.counters;
@@ -299,7 +308,7 @@ impl DaggerTrainer {
         }
         self.seen[slot].clear();
         if self.remembers() {
-            self.seen[slot].insert(*self.envs[slot].state());
+            self.seen[slot].enter(*self.envs[slot].state());
         }
         if self.solvers.len() == self.envs.len() {
             self.solvers[slot] = Solver::new(self.envs[slot].grid());
@@ -384,7 +393,7 @@ impl DaggerTrainer {
             }
             let step = self.envs[slot].step(action);
             if self.remembers() {
-                self.seen[slot].insert(*self.envs[slot].state());
+                self.seen[slot].enter(*self.envs[slot].state());
             }
             self.counters.env_steps += 1;
             if step.solved || self.envs[slot].steps() >= self.config.max_steps {
@@ -582,12 +591,9 @@ impl DaggerTrainer {
                 .map(|(e, seen)| Slot {
                     level: e.level().to_string(),
                     steps: e.steps(),
-                    seen: {
-                        // Sorted, so that the checkpoint is a function of the run.
-                        let mut v: Vec<State> = seen.iter().copied().collect();
-                        v.sort_unstable_by_key(|s| (s.player, s.boxes));
-                        v
-                    },
+                    seen: Vec::new(),
+                    // Sorted, so that the checkpoint is a function of the run.
+                    visits: seen.sorted(),
                 })
                 .collect(),
         };

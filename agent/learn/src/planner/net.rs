@@ -2,6 +2,7 @@
 //! folder (`net.toml` + `weights.bpk`) and acting greedily on batches of abstract states.
 
 use super::symmetry::Symmetry;
+use super::visits::Visits;
 use crate::error::{Error, Result};
 use crate::nn::input::abstract_states;
 use crate::nn::{Drc, DrcConfig};
@@ -11,7 +12,7 @@ use mujoban_levels::rules::{self, Outcome};
 use mujoban_levels::solver::Solver;
 use mujoban_levels::{Action, Grid, State};
 use serde::{Deserialize, Serialize};
-use std::collections::HashSet;
+use std::cmp::Reverse;
 use std::path::Path;
 
 pub use crate::run::{NET_FILE, WEIGHTS_FILE};
@@ -185,15 +186,17 @@ pub enum Greedy {
     Legal,
     /// As [`Greedy::Legal`], but a move back into a position this attempt has already been
     /// in is skipped while another move leads somewhere new; if every move leads back, the
-    /// rule is [`Greedy::Legal`]'s. The network is feed-forward, so without this a position
-    /// met twice repeats for ever. A hand-written rule on top of the network (it needs the
-    /// attempt's history), not something the network learned; the paper's planner has no
-    /// such rule.
+    /// move into the position entered least often ([`Visits`]) is played, the largest logit
+    /// among equals (until 2026-12-25 it was the largest logit of all, which could cycle
+    /// through the same few positions). The network is feed-forward, so without this a
+    /// position met twice repeats for ever. A hand-written rule on top of the network (it
+    /// needs the attempt's history), not something the network learned; the paper's planner
+    /// has no such rule.
     Fresh,
     /// As [`Greedy::Fresh`], but first skipping the moves the network's own dead head calls
     /// dead (deadlock logit above 0) while a move it does not call dead exists. Among the
-    /// moves not called dead a new position is preferred, then any; if every move is called
-    /// dead, the rule is `Fresh`'s. Without a dead head it is `Fresh`. The agents' learned
+    /// moves not called dead a new position is preferred, then the one entered least often;
+    /// if every move is called dead, the rule is `Fresh`'s. Without a dead head it is `Fresh`. The agents' learned
     /// planner acts this way unless told otherwise.
     #[default]
     Safe,
@@ -207,7 +210,8 @@ pub enum Greedy {
 }
 
 impl Greedy {
-    /// Whether the rule reads the attempt's positions (`Fresh`, `Safe` and `Checked`).
+    /// Whether the rule reads the attempt's positions and how often it entered each
+    /// (`Fresh`, `Safe` and `Checked`).
     pub fn remembers(self) -> bool {
         matches!(self, Greedy::Fresh | Greedy::Safe | Greedy::Checked)
     }
@@ -215,17 +219,17 @@ impl Greedy {
 
 /// The greedy action of one row of policy logits on the position `state` of `grid`. `dead`
 /// is the row's deadlock logits, if the network has a dead head; only [`Greedy::Safe`] and
-/// [`Greedy::Checked`] read it. `seen` holds the positions this attempt has been in; only
-/// `Fresh`, `Safe` and `Checked` read it.
+/// [`Greedy::Checked`] read it. `visits` holds the positions this attempt has been in and how
+/// often; only `Fresh`, `Safe` and `Checked` read it.
 pub fn choose(
     logits: &[f32],
     dead: Option<&[f32]>,
     grid: &Grid,
     state: &State,
     greedy: Greedy,
-    seen: &HashSet<State>,
+    visits: &Visits,
 ) -> Action {
-    choose_avoiding(logits, dead, grid, state, greedy, seen, &[])
+    choose_avoiding(logits, dead, grid, state, greedy, visits, &[])
 }
 
 /// As [`choose`], but the moves in `avoid` (e.g. moves that already failed from `state` in
@@ -237,7 +241,7 @@ pub fn choose_avoiding(
     grid: &Grid,
     state: &State,
     greedy: Greedy,
-    seen: &HashSet<State>,
+    visits: &Visits,
     avoid: &[Action],
 ) -> Action {
     if greedy == Greedy::Any {
@@ -250,9 +254,11 @@ pub fn choose_avoiding(
     let solver = (greedy == Greedy::Checked)
         .then(|| Solver::new(grid))
         .filter(|solver| !solver.pruned(&state.boxes));
-    // Each moving action's rank: (not proven dead, not avoided, not called dead, new,
-    // logit), compared in that order.
-    let mut best: Option<([bool; 4], Action)> = None;
+    // Each moving action's rank: (not proven dead, not avoided, not called dead), then the
+    // fewest entries into the position it leads to (none: new), then the logit, compared in
+    // that order.
+    type Rank = ([bool; 3], Reverse<u32>);
+    let mut best: Option<(Rank, Action)> = None;
     for action in Action::ALL {
         let mut next = *state;
         let outcome = rules::apply(grid, &mut next, action);
@@ -264,9 +270,9 @@ pub fn choose_avoiding(
             _ => true,
         };
         let safe = !(avoids_dead && dead.is_some_and(|d| d[action.index()] > 0.0));
-        let new = remembers && !seen.contains(&next);
+        let entered = if remembers { visits.count(&next) } else { 0 };
         let free = !avoid.contains(&action);
-        let rank = [live, free, safe, new];
+        let rank = ([live, free, safe], Reverse(entered));
         let better = best.is_none_or(|(r, b)| {
             rank.cmp(&r)
                 .then(logits[action.index()].total_cmp(&logits[b.index()]))
@@ -302,7 +308,7 @@ mod tests {
         let (g, s) = (level.grid(), level.state());
         // Logits in N, E, S, W, stay order: the raw argmax is stay, then East, then North.
         let logits = [2.0, 3.0, 0.5, 1.0, 4.0];
-        let none = HashSet::new();
+        let none = Visits::new();
         assert_eq!(choose(&logits, None, g, s, Greedy::Any, &none), Action::Stay);
         assert_eq!(choose(&logits, None, g, s, Greedy::Legal, &none), Action::North);
         assert_eq!(choose(&logits, None, g, s, Greedy::Fresh, &none), Action::North);
@@ -319,7 +325,7 @@ mod tests {
     fn avoided_moves_are_skipped_while_another_move_exists() {
         let level: Level = "#######\n#@ $ .#\n#######\n".parse().unwrap();
         let (g, s) = (level.grid(), level.state());
-        let none = HashSet::new();
+        let none = Visits::new();
         // Only East moves; West, North and South are walls.
         let logits = [0.0, 3.0, 0.0, 1.0, 0.0];
         for greedy in [Greedy::Legal, Greedy::Fresh, Greedy::Safe] {
@@ -367,7 +373,7 @@ mod tests {
         // North pushes the box against the top wall, where no target can be reached.
         let level: Level = "#######\n#     #\n#.  $ #\n#   @ #\n#######\n".parse().unwrap();
         let (g, s) = (level.grid(), level.state());
-        let none = HashSet::new();
+        let none = Visits::new();
         let logits = [5.0, 2.0, 0.0, 3.0, 0.0];
         assert_eq!(choose(&logits, None, g, s, Greedy::Safe, &none), Action::North);
         assert_eq!(choose(&logits, None, g, s, Greedy::Checked, &none), Action::West);
@@ -407,9 +413,9 @@ mod tests {
             rules::apply(g, &mut next, a);
             next
         };
-        let mut seen = HashSet::from([s]);
+        let mut seen = Visits::starting_at(s);
         assert_eq!(choose(&logits, None, g, &s, Greedy::Fresh, &seen), Action::North);
-        seen.insert(after(Action::North));
+        seen.enter(after(Action::North));
         assert_eq!(
             choose(&logits, None, g, &s, Greedy::Fresh, &seen),
             Action::West,
@@ -421,12 +427,20 @@ mod tests {
             "Legal has no memory"
         );
         for a in Action::ALL {
-            seen.insert(after(a));
+            seen.enter(after(a));
         }
+        // North's position has been entered twice, the others once (stay's is the start).
         assert_eq!(
             choose(&logits, None, g, &s, Greedy::Fresh, &seen),
-            Action::North,
-            "every move leads back: Legal's choice"
+            Action::West,
+            "every move leads back: the position entered least often, then the logit"
+        );
+        seen.enter(after(Action::West));
+        seen.enter(after(Action::South));
+        assert_eq!(
+            choose(&logits, None, g, &s, Greedy::Fresh, &seen),
+            Action::East,
+            "East's position is now the one entered least often"
         );
     }
 

@@ -6,12 +6,12 @@
 
 use super::dead_counts::DeadCounts;
 use super::net::{Greedy, PlannerNet, choose};
+use super::visits::Visits;
 use crate::error::{Error, Result};
 use mujoban_levels::encoding::CHANNELS;
 use mujoban_levels::rules::{self, Outcome};
 use mujoban_levels::solver::{Outcome as SolveOutcome, Solver};
 use mujoban_levels::{Action, Level, RewardConfig, SolverConfig, State};
-use std::collections::HashSet;
 
 /// A push the planner could have made at one step of an attempt, with its dead head's
 /// verdict: what [`play_greedy`] records so that the verdicts can be checked against the
@@ -81,7 +81,7 @@ pub fn play_greedy(
                 weighed: Vec::new(),
             })
             .collect();
-        let mut seen: Vec<HashSet<State>> = states.iter().map(|s| HashSet::from([*s])).collect();
+        let mut seen: Vec<Visits> = states.iter().map(|s| Visits::starting_at(*s)).collect();
         let cells = h * w * CHANNELS;
         let mut obs = vec![0u8; cells];
         for _ in 0..max_steps {
@@ -122,7 +122,7 @@ pub fn play_greedy(
                 out[i].solved = rules::is_solved(grid, &states[i]);
                 out[i].reward += reward.reward(before, on(&states[i]), out[i].solved);
                 out[i].end = states[i];
-                out[i].looped |= !seen[i].insert(states[i]);
+                out[i].looped |= seen[i].enter(states[i]);
             }
         }
         results.extend(out);
