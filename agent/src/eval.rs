@@ -11,13 +11,14 @@
 
 use crate::agent::{Agent, Needs};
 use crate::error::{Error, Result};
-use mujoban_levels::Difficulty;
+use mujoban_levels::solver::{Outcome as SolveOutcome, Solver};
+use mujoban_levels::{Difficulty, SolverConfig, rules};
 use mujoban_render::{PixelConfig, PixelVecEnv, RendererConfig};
 use mujoban_sim::instruction::{InstructionConfig, InstructionEnv, Instructions};
-use mujoban_sim::{Batch, BatchEnv, Env, EnvConfig, LevelSource, TimeLimit, VecEnv};
+use mujoban_sim::{Batch, BatchEnv, Env, EnvConfig, LevelSource, ObsView, TimeLimit, VecEnv};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// Evaluation seeds have this bit set; training seeds must not (they are drawn below 2^63).
 pub const EVAL_SEED_BIT: u64 = 1 << 63;
@@ -114,6 +115,11 @@ pub enum Failure {
     /// The planner met a state it could not solve (e.g. a box jammed off the grid lines or
     /// pushed into a deadlock).
     UnsolvableState,
+    /// The time limit ran out in a true position with no solution: a box had been pushed
+    /// into a deadlock (the privileged abstract state at the end, proven unsolvable by the
+    /// solver within [`DEADLOCK_PROOF`]). A planner that says so itself is
+    /// [`Failure::UnsolvableState`] instead.
+    Deadlocked,
     /// At least one instruction timed out, and the time limit ran out.
     InstructionTimeout,
     /// The time limit ran out with every instruction completing.
@@ -127,6 +133,7 @@ impl Failure {
     pub fn label(self) -> &'static str {
         match self {
             Failure::UnsolvableState => "unsolvable state",
+            Failure::Deadlocked => "deadlocked",
             Failure::InstructionTimeout => "instruction timeout",
             Failure::TimeLimit => "time limit",
             Failure::Diverged => "diverged",
@@ -394,6 +401,8 @@ where
                 Some(Failure::Diverged)
             } else if agent.unsolvable(i) {
                 Some(Failure::UnsolvableState)
+            } else if ends_deadlocked(&batch.slot(i)) {
+                Some(Failure::Deadlocked)
             } else if stats.timed_out > 0 {
                 Some(Failure::InstructionTimeout)
             } else {
@@ -428,6 +437,28 @@ where
         }
     }
     Ok(records.into_iter().map(|r| r.expect("every seed ran")).collect())
+}
+
+/// The solver's budget for proving an episode's end position unsolvable
+/// ([`Failure::Deadlocked`]): nodes only in practice (hard levels' positions are proven in
+/// well under a second), so the verdict does not depend on the machine's speed; a position
+/// beyond it is not called deadlocked.
+pub const DEADLOCK_PROOF: SolverConfig = SolverConfig {
+    max_nodes: 2_000_000,
+    time_limit: Duration::from_secs(120),
+};
+
+/// Whether the true end position of an episode (`view`, the step that ended it) has no
+/// solution. A position the grid cannot hold (a box between cells) is not called deadlocked.
+fn ends_deadlocked(view: &ObsView<'_>) -> bool {
+    let Some((grid, state)) = view.abstract_view().decode() else {
+        return false;
+    };
+    if rules::is_solved(&grid, &state) {
+        return false;
+    }
+    let outcome = Solver::new(&grid).solve(&state, &DEADLOCK_PROOF).outcome;
+    matches!(outcome, SolveOutcome::Unsolvable)
 }
 
 fn summarise<'a>(
@@ -592,6 +623,43 @@ impl EvalReport {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mujoban_levels::Level;
+
+    /// `ends_deadlocked` on the abstract state of `text` padded to the arena.
+    fn deadlocked(text: &str) -> bool {
+        let level: Level = text.parse().unwrap();
+        let level = level.padded(10, 10).unwrap();
+        let mut abstract_state = vec![0u8; mujoban_levels::ABSTRACT_LEN];
+        mujoban_levels::encoding::encode(level.grid(), level.state(), &mut abstract_state);
+        let view = ObsView {
+            proprio: &[0.0; mujoban_sim::PROPRIO_LEN],
+            pose: &[0.0; 3],
+            abstract_state: &abstract_state,
+            box_poses: &[],
+            walker_velocity: &[0.0; 6],
+            egocentric: &[],
+            top_down: &[],
+        };
+        ends_deadlocked(&view)
+    }
+
+    #[test]
+    fn an_end_position_is_deadlocked_only_when_the_solver_proves_it() {
+        assert!(!deadlocked("######\n#@$ .#\n######\n"), "one push from solved");
+        assert!(
+            !deadlocked("#######\n#@ $ .#\n#  $ .#\n#     #\n#######\n"),
+            "two boxes, each two pushes from a target"
+        );
+        assert!(
+            deadlocked("######\n#$  .#\n# @  #\n######\n"),
+            "a box in a corner off target"
+        );
+        assert!(
+            deadlocked("#######\n# $$ .#\n#  @ .#\n#######\n"),
+            "two boxes on the north wall's row and only one target there"
+        );
+        assert!(!deadlocked("#####\n#@* #\n#####\n"), "solved is not deadlocked");
+    }
 
     #[test]
     fn validation_seeds_are_training_range_seeds_apart_from_the_evaluation_seeds() {
