@@ -30,7 +30,7 @@ pub struct AgentArgs {
     /// `safe`): `checked` (as `safe`, first skipping pushes the solver's pruning rules prove
     /// dead), `safe` (as `fresh`, first skipping moves the network's dead head calls dead),
     /// `fresh` (the best move that moves something and leads to a position the episode has
-    /// not planned from), `legal` (the best move that moves something) or `any` (the raw
+    /// not planned from, else to the one it planned from least often), `legal` (the best move that moves something) or `any` (the raw
     /// argmax).
     #[arg(long)]
     planner_greedy: Option<GreedyArg>,
@@ -72,7 +72,8 @@ pub enum GreedyArg {
     /// As `safe`, first skipping the pushes the solver's pruning rules prove dead (dead
     /// squares, frozen boxes, no box-target assignment): a hand-written check, not learned.
     Checked,
-    /// The best move that changes the position and leads somewhere new in the attempt.
+    /// The best move that changes the position and leads somewhere new in the attempt (else
+    /// to the position entered least often).
     Fresh,
     /// The best move that changes the position.
     Legal,

@@ -100,6 +100,18 @@ struct Slot {
     visits: Vec<(State, u32)>,
 }
 
+impl Slot {
+    /// The slot's positions with their entry counts; a checkpoint from before the counts
+    /// has each of its positions entered once.
+    fn visits(&self) -> Visits {
+        if self.visits.is_empty() {
+            self.seen.iter().map(|&p| (p, 1)).collect()
+        } else {
+            self.visits.iter().copied().collect()
+        }
+    }
+}
+
 #[derive(Serialize, Deserialize)]
 struct Saved {
     counters: DaggerCounters,
@@ -262,11 +274,7 @@ impl DaggerTrainer {
             })?;
             t.start(i, &level, s.steps);
             if t.remembers() {
-                t.seen[i] = if s.visits.is_empty() {
-                    s.seen.iter().map(|&p| (p, 1)).collect()
-                } else {
-                    s.visits.iter().copied().collect()
-                };
+                t.seen[i] = s.visits();
             }
         }
         t.counters = saved.counters;
@@ -656,5 +664,39 @@ impl TrainingLoop for DaggerTrainer {
 
     fn turn(&mut self) -> Result<()> {
         DaggerTrainer::turn(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_slot_keeps_its_entry_counts_and_reads_older_checkpoints_as_one_entry_each() {
+        let level: Level = "#####\n#@$.#\n#####\n".parse().unwrap();
+        let a = *level.state();
+        let mut b = a;
+        b.player += 1;
+        let mut visits = Visits::starting_at(a);
+        visits.enter(b);
+        visits.enter(a);
+        let slot = Slot {
+            level: level.to_string(),
+            steps: 2,
+            seen: Vec::new(),
+            visits: visits.sorted(),
+        };
+        let json = serde_json::to_string(&slot).unwrap();
+        assert!(!json.contains("\"seen\""), "{json}");
+        let back: Slot = serde_json::from_str(&json).unwrap();
+        assert_eq!(back.visits(), visits);
+        let old = serde_json::to_string(&serde_json::json!({
+            "level": level.to_string(),
+            "steps": 2,
+            "seen": [a, b],
+        }))
+        .unwrap();
+        let old: Slot = serde_json::from_str(&old).unwrap();
+        assert_eq!((old.visits().count(&a), old.visits().count(&b)), (1, 1));
     }
 }
