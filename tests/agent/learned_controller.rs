@@ -1,8 +1,9 @@
 //! The learned controller: its DAgger run and its MPO fine-tuning resume exactly at a segment
 //! boundary and a second stage starts from a model folder's weights, its model folder round-trips, stepping slots
 //! one at a time equals stepping them together, the agent built on it drives the pixel
-//! world through the completion predictor, it adds noise only to retries after a timeout, and
-//! its completion threshold is calibrated on validation seeds.
+//! world through the completion predictor, it adds noise only to retries after a timeout, its
+//! completion threshold is calibrated on validation seeds, and an evaluation with it depends on
+//! the seeds and the batch size alone.
 
 use mujoban_agent::Controller;
 use mujoban_agent::eval::{EvalConfig, evaluate};
@@ -468,4 +469,43 @@ fn calibration_plays_each_threshold_on_validation_seeds_and_keeps_the_best() {
         ..config
     };
     assert!(calibrate(&controller, &bad, &|| {}, &|| false).is_err());
+}
+
+/// An evaluation with a learned module is a function of the seeds and the batch size: run
+/// twice it gives the same records, and an episode's record does not depend on which
+/// episodes share the batch with it (the README's determinism section; across batch sizes
+/// the network passes round differently, which it says too).
+#[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
+fn a_learned_agents_records_depend_on_the_seeds_and_the_batch_size_alone() {
+    // An untrained network with its retry noise: the plumbing is checked, not skill.
+    let controller = LearnedController::new(ControllerNet::init(tiny_net(), 7).unwrap());
+    let run = |episodes: usize| {
+        let mut agent = controller.clone().into_agent(
+            "true/oracle/learned",
+            Box::new(|| Box::new(OraclePlanner::default())),
+        );
+        let eval = EvalConfig {
+            difficulties: vec![Difficulty::Easy],
+            episodes,
+            batch: 2,
+            time_limit: TimeLimit::from_steps(200).unwrap(),
+            ..EvalConfig::default()
+        };
+        evaluate(&mut agent, &eval, &|| {}).unwrap().episodes
+    };
+    let (two, again, three) = (run(2), run(2), run(3));
+    assert_eq!(two, again, "the same evaluation twice");
+    assert_eq!(
+        two[..],
+        three[..2],
+        "a third episode in the batch changes nothing before it"
+    );
+    assert!(
+        two.iter().map(|e| e.instructions[0]).sum::<u32>() >= 2,
+        "instructions were issued: {two:?}"
+    );
 }
