@@ -2,7 +2,7 @@
 //! instruction greedily from the slot's abstract state (true or estimated), by one of the
 //! [`Greedy`] rules (the model folder's `acting.toml` names it; `Safe` where it does not).
 //! The network is feed-forward, so replanning on a new state is just the next call; the
-//! only memory is the set of positions the episode has met, which every rule but
+//! only memory is the positions the episode has met and how often, which every rule but
 //! `Greedy::Any` and `Greedy::Legal` reads ([`Greedy::remembers`]), and the moves that timed
 //! out ([`Planner::failed`]), which every rule but `Greedy::Any` avoids from the position
 //! they failed in while another move exists. The `acting.toml` may also ask for the
@@ -44,8 +44,8 @@ impl PlannerActing {
 pub struct LearnedPlanner {
     net: Arc<PlannerNet>,
     greedy: Greedy,
-    /// The positions planned from since the last reset.
-    seen: Visits,
+    /// The positions planned from since the last reset, with how often.
+    visits: Visits,
     /// The last position planned from and the move chosen there.
     last: Option<(State, Instruction)>,
     /// Per position, the moves that timed out from it since the last reset.
@@ -81,7 +81,7 @@ impl LearnedPlanner {
         Ok(LearnedPlanner {
             net: Arc::new(net),
             greedy: acting.greedy,
-            seen: Visits::new(),
+            visits: Visits::new(),
             last: None,
             failed: HashMap::new(),
         })
@@ -105,7 +105,7 @@ impl LearnedPlanner {
 
 impl Planner for LearnedPlanner {
     fn reset(&mut self) {
-        self.seen.clear();
+        self.visits.clear();
         self.last = None;
         self.failed.clear();
     }
@@ -126,7 +126,7 @@ impl Planner for LearnedPlanner {
             .expect("the input shape was checked at load: 10x10x4 abstract states");
         match obs.abstract_view().decode() {
             Some((grid, state)) => {
-                self.seen.enter(state);
+                self.visits.enter(state);
                 let avoid = self.failed.get(&state).map_or(&[][..], Vec::as_slice);
                 let action = choose_avoiding(
                     &logits,
@@ -134,7 +134,7 @@ impl Planner for LearnedPlanner {
                     &grid,
                     &state,
                     self.greedy,
-                    &self.seen,
+                    &self.visits,
                     avoid,
                 );
                 self.last = Some((state, action));

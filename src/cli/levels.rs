@@ -69,8 +69,8 @@ enum Command {
         /// pushes the solver's pruning rules prove dead), `safe` (as `fresh`, first skipping
         /// moves the network's dead head calls dead), `fresh` (the best move that moves
         /// something and leads to a position not met before in the attempt, else to the one
-        /// entered least often), `legal` (the
-        /// best move that moves something) or `any` (the raw argmax).
+        /// entered least often), `legal` (the best move that moves something) or `any` (the
+        /// raw argmax).
         #[arg(long)]
         greedy: Option<GreedyArg>,
         /// Whether the learned planner averages its network's outputs over the eight

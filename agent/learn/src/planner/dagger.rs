@@ -22,10 +22,12 @@
 
 mod config;
 mod dead;
+mod slot;
 
 use super::dead_counts::DeadCounts;
 pub use config::DaggerConfig;
 use dead::dead_loss;
+use slot::Slot;
 
 use super::dataset::Dataset;
 use super::net::{Greedy, PlannerNet, choose};
@@ -49,7 +51,7 @@ use burn::prelude::*;
 use burn::tensor::activation::log_softmax;
 use mujoban_levels::encoding::CHANNELS;
 use mujoban_levels::solver::Solver;
-use mujoban_levels::{Action, Difficulty, Level, SokobanEnv, SokobanEnvConfig, State};
+use mujoban_levels::{Action, Difficulty, Level, SokobanEnv, SokobanEnvConfig};
 use rand::Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -84,32 +86,6 @@ struct Window {
     dead: DeadCounts,
     #[serde(flatten)]
     mark: LineMark,
-}
-
-#[derive(Serialize, Deserialize)]
-struct Slot {
-    level: String,
-    steps: u32,
-    /// The positions of the slot's episode so far, each entered once (checkpoints written
-    /// before the rules counted entries; read only when `visits` is empty).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    seen: Vec<State>,
-    /// The positions of the slot's episode so far with their entry counts (only with a
-    /// student rule that remembers).
-    #[serde(default)]
-    visits: Vec<(State, u32)>,
-}
-
-impl Slot {
-    /// The slot's positions with their entry counts; a checkpoint from before the counts
-    /// has each of its positions entered once.
-    fn visits(&self) -> Visits {
-        if self.visits.is_empty() {
-            self.seen.iter().map(|&p| (p, 1)).collect()
-        } else {
-            self.visits.iter().copied().collect()
-        }
-    }
 }
 
 #[derive(Serialize, Deserialize)]
@@ -172,9 +148,9 @@ pub struct DaggerTrainer {
     rng: SeededRng,
     envs: Vec<SokobanEnv>,
     solvers: Vec<Solver>,
-    /// Per slot, the positions of its episode so far (kept only for a student rule that
-    /// remembers them).
-    seen: Vec<Visits>,
+    /// Per slot, the positions of its episode so far with their entry counts (kept only for
+    /// a student rule that remembers them).
+    visits: Vec<Visits>,
     counters: DaggerCounters,
     window: Window,
     log: RunLog,
@@ -232,7 +208,7 @@ impl DaggerTrainer {
             teacher: Teacher::new(config.teacher_nodes),
             rng: SeededRng::new(config.seed ^ 0x00da_66e5),
             solvers: Vec::new(),
-            seen: vec![Visits::new(); config.envs],
+            visits: vec![Visits::new(); config.envs],
             envs: vec![placeholder; config.envs],
             counters: DaggerCounters::default(),
             window: Window::default(),
@@ -274,7 +250,7 @@ impl DaggerTrainer {
             })?;
             t.start(i, &level, s.steps);
             if t.remembers() {
-                t.seen[i] = s.visits();
+                t.visits[i] = s.visits();
             }
         }
         t.counters = saved.counters;
@@ -314,9 +290,9 @@ impl DaggerTrainer {
             // `SokobanEnv` counts its own steps; stays restore the count and move nothing.
             env.step(Action::Stay);
         }
-        self.seen[slot].clear();
+        self.visits[slot].clear();
         if self.remembers() {
-            self.seen[slot].enter(*self.envs[slot].state());
+            self.visits[slot].enter(*self.envs[slot].state());
         }
         if self.solvers.len() == self.envs.len() {
             self.solvers[slot] = Solver::new(self.envs[slot].grid());
@@ -401,7 +377,7 @@ impl DaggerTrainer {
             }
             let step = self.envs[slot].step(action);
             if self.remembers() {
-                self.seen[slot].enter(*self.envs[slot].state());
+                self.visits[slot].enter(*self.envs[slot].state());
             }
             self.counters.env_steps += 1;
             if step.solved || self.envs[slot].steps() >= self.config.max_steps {
@@ -439,7 +415,7 @@ impl DaggerTrainer {
                     env.grid(),
                     env.state(),
                     self.config.student,
-                    &self.seen[i],
+                    &self.visits[i],
                 )
             })
             .collect())
@@ -595,14 +571,8 @@ impl DaggerTrainer {
             slots: self
                 .envs
                 .iter()
-                .zip(&self.seen)
-                .map(|(e, seen)| Slot {
-                    level: e.level().to_string(),
-                    steps: e.steps(),
-                    seen: Vec::new(),
-                    // Sorted, so that the checkpoint is a function of the run.
-                    visits: seen.sorted(),
-                })
+                .zip(&self.visits)
+                .map(|(e, visits)| Slot::new(e.level().to_string(), e.steps(), visits))
                 .collect(),
         };
         c.json("dagger", &saved)?;
@@ -664,39 +634,5 @@ impl TrainingLoop for DaggerTrainer {
 
     fn turn(&mut self) -> Result<()> {
         DaggerTrainer::turn(self)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_slot_keeps_its_entry_counts_and_reads_older_checkpoints_as_one_entry_each() {
-        let level: Level = "#####\n#@$.#\n#####\n".parse().unwrap();
-        let a = *level.state();
-        let mut b = a;
-        b.player += 1;
-        let mut visits = Visits::starting_at(a);
-        visits.enter(b);
-        visits.enter(a);
-        let slot = Slot {
-            level: level.to_string(),
-            steps: 2,
-            seen: Vec::new(),
-            visits: visits.sorted(),
-        };
-        let json = serde_json::to_string(&slot).unwrap();
-        assert!(!json.contains("\"seen\""), "{json}");
-        let back: Slot = serde_json::from_str(&json).unwrap();
-        assert_eq!(back.visits(), visits);
-        let old = serde_json::to_string(&serde_json::json!({
-            "level": level.to_string(),
-            "steps": 2,
-            "seen": [a, b],
-        }))
-        .unwrap();
-        let old: Slot = serde_json::from_str(&old).unwrap();
-        assert_eq!((old.visits().count(&a), old.visits().count(&b)), (1, 1));
     }
 }

@@ -196,8 +196,9 @@ pub enum Greedy {
     /// As [`Greedy::Fresh`], but first skipping the moves the network's own dead head calls
     /// dead (deadlock logit above 0) while a move it does not call dead exists. Among the
     /// moves not called dead a new position is preferred, then the one entered least often;
-    /// if every move is called dead, the rule is `Fresh`'s. Without a dead head it is `Fresh`. The agents' learned
-    /// planner acts this way unless told otherwise.
+    /// if every move is called dead, the rule is `Fresh`'s. Without a dead head it is
+    /// `Fresh`. The rule of a learned planner whose model folder names none (the shipped
+    /// `acting.toml` names [`Greedy::Checked`]).
     #[default]
     Safe,
     /// As [`Greedy::Safe`], but first skipping the pushes the solver's own pruning rules

@@ -37,11 +37,6 @@ impl Visits {
         self.counts.get(state).copied().unwrap_or(0)
     }
 
-    /// Whether the attempt has been in `state`.
-    pub fn contains(&self, state: &State) -> bool {
-        self.counts.contains_key(state)
-    }
-
     /// Forgets every position (a new attempt).
     pub fn clear(&mut self) {
         self.counts.clear();
@@ -84,6 +79,6 @@ mod tests {
         let back: Visits = visits.sorted().into_iter().collect();
         assert_eq!(back, visits);
         visits.clear();
-        assert!(!visits.contains(&a) && visits.count(&a) == 0);
+        assert_eq!(visits.count(&a), 0);
     }
 }
