@@ -9,7 +9,7 @@
 use crate::agent::{Agent, Needs};
 use crate::controller::Controller;
 use crate::error::Result;
-use crate::perception::{LookAround, Perception};
+use crate::perception::{LookAround, Perception, PushWatch};
 use crate::planner::Planner;
 use mujoban_sim::config::ARENA_SIZE;
 use mujoban_sim::glam;
@@ -34,6 +34,8 @@ struct SlotModules {
     looking: bool,
     /// The cells the slot has looked around from this episode (row-major over the arena).
     visited: [bool; ARENA_SIZE * ARENA_SIZE],
+    /// The running instruction's push on the estimate, until it completes.
+    pushes: PushWatch,
 }
 
 /// Planner + controller, per slot.
@@ -118,9 +120,30 @@ impl ModularAgent {
                 look_left: 0,
                 looking: false,
                 visited: [false; ARENA_SIZE * ARENA_SIZE],
+                pushes: PushWatch::default(),
             });
         }
         self.slots.truncate(n);
+    }
+}
+
+impl ModularAgent {
+    /// With learned perception that asks for it ([`Perception::remember_pushes`]), writes
+    /// every push completed since the last step into perception's estimate (the box moved
+    /// from the cell the walker pushed it from to the cell the goal named), before anything
+    /// plans on it. A push that timed out is not written: the box may not have moved.
+    fn remember_pushes(&mut self, batch: &Batch, instructions: &Instructions) {
+        let Some(p) = self.perception.as_mut().filter(|p| p.remember_pushes()) else {
+            return;
+        };
+        for (i, s) in self.slots.iter_mut().enumerate() {
+            let stats = instructions.stats(i);
+            if batch.is_first(i) {
+                s.pushes.reset(stats.issued, stats.completed);
+            } else if let Some((from, to)) = s.pushes.completed(stats.completed) {
+                p.moved_box(i, from, to);
+            }
+        }
     }
 }
 
@@ -143,14 +166,17 @@ impl Agent for ModularAgent {
         if let Some(p) = &mut self.perception {
             p.observe(batch)?;
         }
-        let perception = self.perception.as_ref();
-        let view = |i: usize| perceived(batch, perception, i);
         let a = actions.len() / n.max(1);
         // The completion predictors speak first: an instruction they end is replanned now.
         if self.completion == CompletionSource::External {
+            let perception = self.perception.as_ref();
+            let view = |i: usize| perceived(batch, perception, i);
             let controllers = self.slots.par_iter_mut().map(|s| s.controller.as_mut());
             report_completions(controllers, batch, instructions, view);
         }
+        self.remember_pushes(batch, instructions);
+        let perception = self.perception.as_ref();
+        let view = |i: usize| perceived(batch, perception, i);
         // Plan for pending slots (in parallel: the solver is the expensive part).
         // With an estimated state, a move that timed out is evidence that the estimate is
         // wrong there: the planner is told, so it can try another move (see
@@ -198,9 +224,11 @@ impl Agent for ModularAgent {
                 s.unsolvable |= s.planner.stuck();
             }
         });
-        for (i, s) in self.slots.iter().enumerate() {
+        for (i, s) in self.slots.iter_mut().enumerate() {
             if let Some(instruction) = s.plan {
                 instructions.issue(i, instruction, &view(i));
+                s.pushes
+                    .issued(instructions.stats(i).issued, instructions.goal(i));
             }
         }
         let issued: &Instructions = instructions;

@@ -14,6 +14,7 @@ pub mod geometry;
 pub mod look_around;
 pub mod module;
 pub mod net;
+pub mod push_watch;
 pub mod task;
 pub mod trainer;
 
@@ -24,5 +25,6 @@ pub use explore::Explore;
 pub use look_around::LookAround;
 pub use module::{Perception, PerceptionActing};
 pub use net::{PerceptionNet, PerceptionNetConfig};
+pub use push_watch::PushWatch;
 pub use task::{PerceptionReport, PerceptionRunConfig, train_perception};
 pub use trainer::{AccuracyCounts, PerceptionCounters, PerceptionTrainer};

@@ -178,6 +178,14 @@ pub struct AgentOptions {
     /// exploring before its planner plans (default `None`: perception's `acting.toml`;
     /// [`Explore::moves`]).
     pub explore_moves: Option<u32>,
+    /// With learned perception, how many instructions of each episode the agent may spend
+    /// exploring while its estimate is a position the solver's pruning rules prove dead
+    /// (default `None`: perception's `acting.toml`; [`Explore::when_dead`]).
+    pub explore_when_dead: Option<u32>,
+    /// With learned perception, whether the agent writes each push it completes into
+    /// perception's estimate (default `None`: perception's `acting.toml`;
+    /// [`Perception::moved_box`]).
+    pub remember_pushes: Option<bool>,
 }
 
 impl Default for AgentOptions {
@@ -190,6 +198,8 @@ impl Default for AgentOptions {
             look_after_timeout: None,
             look_at_new_cells: None,
             explore_moves: None,
+            explore_when_dead: None,
+            remember_pushes: None,
         }
     }
 }
@@ -222,14 +232,14 @@ pub fn build_agent_with(spec: AgentSpec, options: AgentOptions) -> Result<Box<dy
             Box::new(move || Box::new(planner.clone()))
         }
     };
-    // With learned perception the planner may explore first (perception's `acting.toml`).
+    // With learned perception the planner may explore first, and on dead estimates
+    // (perception's `acting.toml`).
+    let acting = perception.as_ref().map(|p| p.explore()).unwrap_or_default();
     let explore = Explore {
-        moves: options
-            .explore_moves
-            .or(perception.as_ref().map(|p| p.explore().moves))
-            .unwrap_or(0),
+        moves: options.explore_moves.unwrap_or(acting.moves),
+        when_dead: options.explore_when_dead.unwrap_or(acting.when_dead),
     };
-    let make_planner: Factory<dyn Planner> = match perception.is_some() && explore.moves > 0 {
+    let make_planner: Factory<dyn Planner> = match perception.is_some() && explore.any() {
         true => Box::new(move || Box::new(ExploringPlanner::new(make_planner(), explore))),
         false => make_planner,
     };
@@ -252,8 +262,9 @@ pub fn build_agent_with(spec: AgentSpec, options: AgentOptions) -> Result<Box<dy
                 after_timeout: options.look_after_timeout.unwrap_or(acting.after_timeout),
                 at_new_cells: options.look_at_new_cells.unwrap_or(acting.at_new_cells),
             };
+            let remember = options.remember_pushes.unwrap_or(p.remember_pushes());
             agent
-                .with_perception(p)
+                .with_perception(p.with_remember_pushes(remember))
                 .with_failure_feedback(options.failure_feedback)
                 .with_look_around(look_around)
         }

@@ -62,6 +62,15 @@ pub struct AgentArgs {
     /// perception's `acting.toml`; 0 turns it off).
     #[arg(long, value_name = "MOVES")]
     explore_moves: Option<u32>,
+    /// With learned perception, how many instructions of each episode the agent may spend
+    /// walking to floor it has not been near while its estimate is a position the solver's
+    /// pruning rules prove dead (default: perception's `acting.toml`; 0 turns it off).
+    #[arg(long, value_name = "MOVES")]
+    explore_when_dead: Option<u32>,
+    /// With learned perception, whether the agent writes each push it completes into
+    /// perception's estimate (default: perception's `acting.toml`).
+    #[arg(long, value_name = "BOOL")]
+    remember_pushes: Option<bool>,
 }
 
 /// A learned planner's decoding rule on the command line (`mujoban_learn::planner::Greedy`).
@@ -121,6 +130,8 @@ impl AgentArgs {
             look_after_timeout: self.look_after_timeout,
             look_at_new_cells: self.look_at_new_cells,
             explore_moves: self.explore_moves,
+            explore_when_dead: self.explore_when_dead,
+            remember_pushes: self.remember_pushes,
         };
         build_agent_with(spec, options).with_context(|| format!("building agent {spec}"))
     }

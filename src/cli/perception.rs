@@ -45,6 +45,10 @@ pub struct Args {
     /// `acting.toml`, else 0).
     #[arg(long, value_name = "MOVES")]
     explore_moves: Option<u32>,
+    /// Whether the classical agent's completed pushes are written into the estimate
+    /// (default: the model folder's `acting.toml`, else `false`).
+    #[arg(long, value_name = "BOOL")]
+    remember_pushes: Option<bool>,
     /// Where to write `accuracy.json` and `accuracy.md`.
     #[arg(long, default_value = "out/perception")]
     out: PathBuf,
@@ -62,8 +66,12 @@ pub fn run(args: Args) -> Result<()> {
             .map_or(perception.look_around(), LookAround::at_start),
         occlusion: args.occlusion.unwrap_or(perception.occlusion()),
         explore: args.explore_moves.map_or(perception.explore(), |moves| {
-            mujoban_agent::perception::Explore { moves }
+            mujoban_agent::perception::Explore {
+                moves,
+                ..perception.explore()
+            }
         }),
+        remember_pushes: args.remember_pushes.unwrap_or(perception.remember_pushes()),
     };
     let bar = ProgressBar::new((args.episodes * args.difficulty.len()) as u64);
     bar.set_style(ProgressStyle::with_template(

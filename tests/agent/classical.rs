@@ -326,7 +326,10 @@ fn exploring_first_walks_the_room_before_any_push_then_the_planner_solves() {
     use mujoban_agent::{ModularAgent, OraclePlanner, ScriptedController};
     let cells_before_a_push = |moves: u32| {
         let env = two_box_room(TimeLimit::EVAL);
-        let explore = Explore { moves };
+        let explore = Explore {
+            moves,
+            ..Explore::default()
+        };
         let mut agent = ModularAgent::new(
             "explore",
             Box::new(move || Box::new(ExploringPlanner::new(Box::new(OraclePlanner::default()), explore))),

@@ -13,6 +13,7 @@ use super::geometry::{cells_in_view, hidden_by_walls, walls_of};
 use super::look_around::LookAround;
 use super::module::{Perception, PerceptionActing};
 use super::net::{CELLS, PerceptionNet};
+use super::push_watch::PushWatch;
 use super::trainer::AccuracyCounts;
 use crate::classical::classical_agent;
 use crate::error::{Error, Result};
@@ -178,6 +179,10 @@ pub struct AccuracyReport {
     /// How much the classical agent explored first (over the true state's floor).
     #[serde(default)]
     pub explore: Explore,
+    /// Whether the classical agent's completed pushes were written into the estimate
+    /// ([`Perception::moved_box`]).
+    #[serde(default)]
+    pub remember_pushes: bool,
     /// Episode limit, control steps.
     pub time_limit: u32,
     /// Wall-clock seconds.
@@ -221,6 +226,8 @@ pub fn perception_accuracy(
             .map(|i| eval_seed(&eval, Some(difficulty), i))
             .collect();
         let mut perception = Perception::new(net.clone(), acting.decode).with_occlusion(acting.occlusion);
+        // Per slot, the running instruction's push, for `acting.remember_pushes`.
+        let mut pushes = vec![PushWatch::default(); slots];
         let mut result = DifficultyAccuracy {
             difficulty,
             episodes,
@@ -240,6 +247,18 @@ pub fn perception_accuracy(
         let mut latest: Vec<Option<Pending>> = vec![None; slots];
         let mut failure: Option<Error> = None;
         let mut observer = |o: &Observed<'_>| -> std::result::Result<(), crate::eval::ObserverError> {
+            if acting.remember_pushes {
+                for (i, watch) in pushes.iter_mut().enumerate() {
+                    let stats = o.instructions.stats(i);
+                    if o.batch.is_first(i) {
+                        watch.reset(stats.issued, stats.completed);
+                    } else if let Some((from, to)) = watch.completed(stats.completed) {
+                        perception.moved_box(i, from, to);
+                    }
+                    // (The classical agent issues before the step that this observes.)
+                    watch.issued(stats.issued, o.instructions.goal(i));
+                }
+            }
             if let Err(e) = perception.observe(o.batch) {
                 failure = Some(e);
                 return Err("perception failed".into());
@@ -315,6 +334,7 @@ pub fn perception_accuracy(
         look_around: acting.look_around,
         occlusion: acting.occlusion,
         explore: acting.explore,
+        remember_pushes: acting.remember_pushes,
         time_limit,
         wall_seconds: t0.elapsed().as_secs_f64(),
     })
@@ -350,11 +370,20 @@ impl AccuracyReport {
                 ),
             },
             self.decode,
-            if self.occlusion {
-                ", cells hidden behind the estimate's walls read as out of view"
-            } else {
-                ""
-            },
+            [
+                (
+                    self.occlusion,
+                    ", cells hidden behind the estimate's walls read as out of view"
+                ),
+                (
+                    self.remember_pushes,
+                    ", the agent's completed pushes written into the estimate"
+                ),
+            ]
+            .iter()
+            .filter(|(on, _)| *on)
+            .map(|(_, text)| *text)
+            .collect::<String>(),
             self.time_limit,
             self.wall_seconds
         );

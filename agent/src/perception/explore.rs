@@ -8,13 +8,17 @@
 //! around its boxes (no pushes), to the nearest floor cell with no cell the walker has stood
 //! on within one step (a king's move) of it; then, or once no such cell is left, the wrapped
 //! planner plans. With the look-around from new cells ([`LookAround::at_new_cells`]), the
-//! agent turns on the spot at every cell it explores to. A hand-written behaviour, not
-//! learned; the paper's agent has nothing like it.
+//! agent turns on the spot at every cell it explores to. It may also explore later in the
+//! episode, whenever the estimate is a position the solver's pruning rules prove dead
+//! ([`Explore::when_dead`]): an estimate no solution can start from is wrong somewhere, and
+//! pushing on it is pushing on a wrong map. A hand-written behaviour, not learned; the
+//! paper's agent has nothing like it.
 //!
 //! [`LookAround::at_new_cells`]: super::LookAround::at_new_cells
 
 use crate::planner::Planner;
-use mujoban_levels::{Action, Direction, Grid, State};
+use mujoban_levels::solver::Solver;
+use mujoban_levels::{Action, Direction, Grid, State, rules};
 use mujoban_sim::ObsView;
 use mujoban_sim::config::ARENA_SIZE;
 use mujoban_sim::instruction::Instruction;
@@ -26,16 +30,29 @@ use std::collections::VecDeque;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Explore {
-    /// Instructions of each episode spent exploring at most (default 0: none).
+    /// Instructions at the start of each episode spent exploring at most (default 0: none).
     pub moves: u32,
+    /// Instructions of each episode that may be spent exploring, at any time, while the
+    /// estimate is a position the solver's pruning rules prove dead
+    /// ([`Solver::pruned`]; default 0: none).
+    pub when_dead: u32,
+}
+
+impl Explore {
+    /// Whether the agent explores at all.
+    pub fn any(&self) -> bool {
+        self.moves > 0 || self.when_dead > 0
+    }
 }
 
 /// A planner that explores first (see the module docs).
 pub struct ExploringPlanner {
     inner: Box<dyn Planner>,
     explore: Explore,
-    /// Exploring instructions still allowed this episode.
+    /// Exploring instructions still allowed at the start of this episode.
     left: u32,
+    /// Exploring instructions still allowed this episode on a dead estimate.
+    dead_left: u32,
     /// Cells the walker has planned from this episode (row-major over the arena).
     been: [bool; ARENA_SIZE * ARENA_SIZE],
     /// Cells given up on: an exploring move towards them timed out.
@@ -51,6 +68,7 @@ impl ExploringPlanner {
             inner,
             explore,
             left: explore.moves,
+            dead_left: explore.when_dead,
             been: [false; ARENA_SIZE * ARENA_SIZE],
             dropped: [false; ARENA_SIZE * ARENA_SIZE],
             exploring: None,
@@ -100,6 +118,7 @@ impl Planner for ExploringPlanner {
     fn reset(&mut self) {
         self.inner.reset();
         self.left = self.explore.moves;
+        self.dead_left = self.explore.when_dead;
         self.been.fill(false);
         self.dropped.fill(false);
         self.exploring = None;
@@ -107,17 +126,23 @@ impl Planner for ExploringPlanner {
 
     fn plan(&mut self, obs: &ObsView) -> Instruction {
         self.exploring = None;
-        if self.left > 0
-            && let Some((grid, state)) = obs.abstract_view().decode()
+        if let Some((grid, state)) = obs.abstract_view().decode()
             && grid.cells() == self.been.len()
         {
             self.been[state.player] = true;
-            if let Some((action, target)) = self.next_move(&grid, &state) {
-                self.left -= 1;
+            let dead = || !rules::is_solved(&grid, &state) && Solver::new(&grid).pruned(&state.boxes);
+            let at_start = self.left > 0;
+            if (at_start || self.dead_left > 0 && dead())
+                && let Some((action, target)) = self.next_move(&grid, &state)
+            {
+                match at_start {
+                    true => self.left -= 1,
+                    false => self.dead_left -= 1,
+                }
                 self.exploring = Some(target);
                 return action;
             }
-            // Nothing left to see from close by: the planner plans from now on.
+            // Nothing left to see from close by: the start's exploring is over.
             self.left = 0;
         }
         self.inner.plan(obs)
@@ -173,7 +198,13 @@ mod tests {
         // A corridor: the walker at the west end, a box beside it on the way; the far east
         // is out of reach of a king's move from the start.
         let level: Level = "########\n#@$   .#\n#      #\n########\n".parse().unwrap();
-        let mut p = ExploringPlanner::new(Box::new(Stay), Explore { moves: 3 });
+        let mut p = ExploringPlanner::new(
+            Box::new(Stay),
+            Explore {
+                moves: 3,
+                when_dead: 0,
+            },
+        );
         // East is the box (no pushing): the walk goes south first.
         assert_eq!(plan(&mut p, &level), Action::South);
         // A timed-out exploring move drops its target and is not the planner's business.
@@ -189,9 +220,48 @@ mod tests {
     }
 
     #[test]
+    fn on_a_dead_estimate_it_explores_within_its_budget_and_on_a_live_one_hands_over() {
+        let explore = Explore {
+            moves: 0,
+            when_dead: 2,
+        };
+        // A box in the north-west corner, off every target: proven dead by the rules.
+        let dead: Level = "#######\n#$    #\n#   @.#\n#     #\n#######\n".parse().unwrap();
+        // The same room with the box free to reach its target.
+        let live: Level = "#######\n#     #\n# $ @.#\n#     #\n#######\n".parse().unwrap();
+        let mut p = ExploringPlanner::new(Box::new(Stay), explore);
+        assert_eq!(
+            plan(&mut p, &live),
+            Action::Stay,
+            "a live estimate: the planner plans"
+        );
+        assert_eq!(p.dead_left, 2);
+        assert_ne!(
+            plan(&mut p, &dead),
+            Action::Stay,
+            "a dead estimate: walk to see more"
+        );
+        assert_ne!(plan(&mut p, &dead), Action::Stay);
+        assert_eq!(p.dead_left, 0);
+        assert_eq!(
+            plan(&mut p, &dead),
+            Action::Stay,
+            "the budget is spent: the planner plans"
+        );
+        p.reset();
+        assert_eq!(p.dead_left, 2);
+    }
+
+    #[test]
     fn with_everything_near_it_hands_over_at_once() {
         let level: Level = "#####\n#@$.#\n#####\n".parse().unwrap();
-        let mut p = ExploringPlanner::new(Box::new(Stay), Explore { moves: 5 });
+        let mut p = ExploringPlanner::new(
+            Box::new(Stay),
+            Explore {
+                moves: 5,
+                when_dead: 0,
+            },
+        );
         assert_eq!(plan(&mut p, &level), Action::Stay);
         assert_eq!(p.left, 0, "nothing to explore: the planner plans from now on");
     }

@@ -31,6 +31,9 @@ pub struct PerceptionActing {
     /// How much the agent carrying this module explores before its planner plans (default
     /// none; see [`Explore`]).
     pub explore: Explore,
+    /// Whether the agent carrying this module writes each push it completes into the
+    /// estimate (default `false`; see [`Perception::moved_box`]).
+    pub remember_pushes: bool,
 }
 
 impl PerceptionActing {
@@ -56,6 +59,7 @@ pub struct Perception {
     look_around: LookAround,
     occlusion: bool,
     explore: Explore,
+    remember_pushes: bool,
     slots: Vec<SlotBelief>,
 }
 
@@ -69,6 +73,7 @@ impl Perception {
             look_around: LookAround::NONE,
             occlusion: false,
             explore: Explore::default(),
+            remember_pushes: false,
             slots: Vec::new(),
         }
     }
@@ -101,7 +106,8 @@ impl Perception {
         Ok(Perception::new(PerceptionNet::load(dir)?, acting.decode)
             .with_look_around(acting.look_around)
             .with_occlusion(acting.occlusion)
-            .with_explore(acting.explore))
+            .with_explore(acting.explore)
+            .with_remember_pushes(acting.remember_pushes))
     }
 
     /// Advances every slot's belief by `batch`: a slot starting an episode forgets the last
@@ -197,6 +203,37 @@ impl Perception {
         self.explore
     }
 
+    /// The same module, asking the agent that carries it to write its completed pushes
+    /// into the estimate when `on` (see [`Perception::moved_box`]).
+    pub fn with_remember_pushes(mut self, on: bool) -> Perception {
+        self.remember_pushes = on;
+        self
+    }
+
+    /// Whether the agent carrying this module writes its completed pushes into the estimate.
+    pub fn remember_pushes(&self) -> bool {
+        self.remember_pushes
+    }
+
+    /// Tells slot `slot`'s belief that the agent has just pushed a box from cell `from` to
+    /// cell `to` (row-major over the 10x10 map): the estimate shows the box moved at once,
+    /// and the evidence map holds it so ([`PerceptionNet::write_box`]) until frames show
+    /// otherwise. Frames alone show it late: after a push the walker stands on the box's
+    /// old cell, which the camera does not see, so the evidence map keeps the box there.
+    /// A hand-written motion model from the agent's own actions, not learned; the paper's
+    /// perception reads frames and poses only.
+    pub fn moved_box(&mut self, slot: usize, from: usize, to: usize) {
+        let Some(s) = self.slots.get_mut(slot) else { return };
+        if from >= CELLS || to >= CELLS {
+            return;
+        }
+        self.net.write_box(&mut s.state, from, false);
+        self.net.write_box(&mut s.state, to, true);
+        let b = mujoban_levels::Channel::Box.index();
+        s.estimate[from * CHANNELS + b] = 0;
+        s.estimate[to * CHANNELS + b] = 1;
+    }
+
     /// Whether cells hidden behind the estimate's walls are read as out of view.
     pub fn occlusion(&self) -> bool {
         self.occlusion
@@ -223,6 +260,75 @@ impl Perception {
 mod tests {
     use super::*;
     use crate::models::ACTING_FILE;
+    use crate::perception::geometry::cells_in_view;
+    use crate::perception::net::{IMAGE_SIZE, PerceptionNetConfig};
+    use mujoban_levels::Channel;
+    use mujoban_sim::config::ARENA_SIZE;
+
+    #[test]
+    fn a_moved_box_shows_at_once_and_stays_while_its_cells_are_out_of_view() {
+        let config = PerceptionNetConfig {
+            channels: vec![4, 8],
+            attention_hidden: vec![4],
+            belief: 4,
+            head_hidden: 4,
+            evidence_hidden: 4,
+            ..PerceptionNetConfig::default()
+        };
+        let skip = config.frame_skip;
+        let n = ARENA_SIZE;
+        // The walker at cell (2, 2) looking west (+x is east, yaw 0).
+        let at = mujoban_sim::world::cell_centre(2, 2, n, n);
+        let pose = [at.x, at.y, std::f32::consts::PI];
+        let mut batch = Batch::new(1);
+        batch.egocentric = (0..IMAGE_BYTES).map(|i| (i * 13 % 256) as u8).collect();
+        batch.egocentric_size = (IMAGE_SIZE, IMAGE_SIZE);
+        batch.pose.copy_from_slice(&pose);
+        // An episode's first step, then steps up to the next frame read.
+        let play = |p: &mut Perception, batch: &mut Batch, push: Option<(usize, usize)>| {
+            batch.step_types[0] = 0;
+            p.observe(batch).unwrap();
+            let mut at_once = None;
+            if let Some((from, to)) = push {
+                p.moved_box(0, from, to);
+                at_once = Some(p.estimate(0).unwrap().to_vec());
+            }
+            batch.step_types[0] = 1;
+            for _ in 0..skip {
+                p.observe(batch).unwrap();
+            }
+            assert!(p.read_frame(0));
+            (at_once, p.estimate(0).unwrap().to_vec())
+        };
+        // An untrained network's own reading, and two cells out of view it reads as box and
+        // as no box (the first initialisation that has both): the write must turn both.
+        let view = cells_in_view(pose);
+        let is_box = |e: &[u8], c: usize| e[c * CHANNELS + Channel::Box.index()] == 1;
+        let (net, from, to) = (0..64)
+            .find_map(|seed| {
+                let net = PerceptionNet::init(config.clone(), seed).unwrap();
+                let (_, own) = play(
+                    &mut Perception::new(net.clone(), Decode::Independent),
+                    &mut batch,
+                    None,
+                );
+                let from = (0..CELLS).find(|&c| !view[c] && is_box(&own, c))?;
+                let to = (0..CELLS).find(|&c| !view[c] && !is_box(&own, c))?;
+                Some((net, from, to))
+            })
+            .expect("an initialisation reading both box and no box out of view");
+        let mut moved = Perception::new(net, Decode::Independent);
+        let (at_once, after) = play(&mut moved, &mut batch, Some((from, to)));
+        let at_once = at_once.unwrap();
+        assert!(
+            !is_box(&at_once, from) && is_box(&at_once, to),
+            "the push shows in the estimate at once"
+        );
+        assert!(
+            !is_box(&after, from) && is_box(&after, to),
+            "a frame that does not show the cells keeps the push"
+        );
+    }
 
     #[test]
     fn acting_reads_the_decode_rule_defaults_without_a_file_and_names_a_bad_one() {

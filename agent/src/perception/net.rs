@@ -390,6 +390,10 @@ pub(crate) fn state_tensor(
     }
 }
 
+/// The evidence-map logit [`PerceptionNet::write_box`] writes (probability 0.9975): a box
+/// the agent itself moved is as certain as a plain view, and no more.
+pub const WRITTEN_LOGIT: f32 = 6.0;
+
 /// The per-slot states in `state`: the ConvLSTM's cell, its hidden map, then the evidence map.
 pub(crate) fn slot_states(state: PerceptionState) -> Vec<Vec<f32>> {
     let [b, ..] = state.lstm.cell.dims();
@@ -486,6 +490,23 @@ impl PerceptionNet {
             **s = n;
         }
         Ok(())
+    }
+
+    /// Writes into one slot's belief `state` that `cell` (row-major over the 10x10 map) now
+    /// holds a box (`present`) or none: the evidence map's box logit there becomes
+    /// +-[`WRITTEN_LOGIT`] with full confidence, as if a frame had shown it plainly; later
+    /// frames that show the cell move it as they move any cell. Returns false, and changes
+    /// nothing, for a network without an evidence map.
+    pub fn write_box(&self, state: &mut [f32], cell: usize, present: bool) -> bool {
+        let c = &self.config;
+        if c.memory_channels() == 0 || cell >= CELLS || state.len() != c.state_len() {
+            return false;
+        }
+        let memory = 2 * c.belief * CELLS;
+        let layer = Channel::Box.index();
+        state[memory + layer * CELLS + cell] = if present { WRITTEN_LOGIT } else { -WRITTEN_LOGIT };
+        state[memory + (CHANNELS + layer) * CELLS + cell] = 1.0;
+        true
     }
 
     /// Loads a model folder written by [`PerceptionNet::save`].
