@@ -11,7 +11,7 @@
 //! stood there from the start. A measurement (it reads the true state and the solver), not an
 //! agent.
 //!
-//! `cargo run --release -p mujoban-agent --example deadlock_census -- DIFFICULTY EPISODES [true|learned] [REMEMBER_PUSHES]`
+//! `cargo run --release -p mujoban-agent --example deadlock_census -- DIFFICULTY EPISODES [true|learned] [REMEMBER_PUSHES] [EXPLORE_WHEN_DEAD]`
 
 use mujoban_agent::eval::{EvalConfig, Observed, ObserverError, SeedSet, eval_seed, run_episodes_with_needs};
 use mujoban_agent::{AgentOptions, AgentSpec, PerceptionKind, build_agent_with};
@@ -223,6 +223,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let options = AgentOptions {
         remember_pushes: args.get(4).map(|s| s.parse()).transpose()?,
+        explore_when_dead: args.get(5).map(|s| s.parse()).transpose()?,
         ..AgentOptions::default()
     };
     let mut agent = build_agent_with(

@@ -37,3 +37,25 @@ pub(crate) fn load_acting<T: DeserializeOwned + Default>(dir: &Path) -> Result<T
     };
     toml::from_str(&text).map_err(|e| Error::Model(format!("{}: {e}", path.display())))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shipped_acting_files_parse() {
+        // Without `MUJOBAN_MODELS` this is the repository's `models/`; each module's file is
+        // read as the agents read it (unknown keys are errors), and each exists.
+        let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../models"));
+        for module in ["perception", "planner", "controller"] {
+            assert!(
+                dir.join(module).join(ACTING_FILE).is_file(),
+                "{module} has no {ACTING_FILE}"
+            );
+        }
+        let perception = crate::perception::PerceptionActing::load(&dir.join("perception")).unwrap();
+        assert!(perception.remember_pushes && perception.explore.when_dead > 0);
+        crate::PlannerActing::load(&dir.join("planner")).unwrap();
+        crate::learned_controller::acting::ActingConfig::load(&dir.join("controller")).unwrap();
+    }
+}

@@ -46,7 +46,9 @@ pub struct Args {
     #[arg(long, value_name = "MOVES")]
     explore_moves: Option<u32>,
     /// Whether the classical agent's completed pushes are written into the estimate
-    /// (default: the model folder's `acting.toml`, else `false`).
+    /// (default `false`, whatever the model folder's `acting.toml` says: the classical
+    /// agent's goals come from the true level, so its pushes would write boxes the
+    /// estimate may never have held, and this command measures what frames give).
     #[arg(long, value_name = "BOOL")]
     remember_pushes: Option<bool>,
     /// Where to write `accuracy.json` and `accuracy.md`.
@@ -71,7 +73,7 @@ pub fn run(args: Args) -> Result<()> {
                 ..perception.explore()
             }
         }),
-        remember_pushes: args.remember_pushes.unwrap_or(perception.remember_pushes()),
+        remember_pushes: args.remember_pushes.unwrap_or(false),
     };
     let bar = ProgressBar::new((args.episodes * args.difficulty.len()) as u64);
     bar.set_style(ProgressStyle::with_template(

@@ -261,20 +261,13 @@ mod tests {
     use super::*;
     use crate::models::ACTING_FILE;
     use crate::perception::geometry::cells_in_view;
-    use crate::perception::net::{IMAGE_SIZE, PerceptionNetConfig};
+    use crate::perception::net::IMAGE_SIZE;
     use mujoban_levels::Channel;
     use mujoban_sim::config::ARENA_SIZE;
 
     #[test]
     fn a_moved_box_shows_at_once_and_stays_while_its_cells_are_out_of_view() {
-        let config = PerceptionNetConfig {
-            channels: vec![4, 8],
-            attention_hidden: vec![4],
-            belief: 4,
-            head_hidden: 4,
-            evidence_hidden: 4,
-            ..PerceptionNetConfig::default()
-        };
+        let config = crate::perception::net::tests::tiny_with_evidence();
         let skip = config.frame_skip;
         let n = ARENA_SIZE;
         // The walker at cell (2, 2) looking west (+x is east, yaw 0).

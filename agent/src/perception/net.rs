@@ -528,7 +528,7 @@ impl PerceptionNet {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     #[test]
@@ -567,16 +567,21 @@ mod tests {
         assert!(missing.is_empty(), "no gradient for {missing:?}");
     }
 
-    #[test]
-    fn the_evidence_map_keeps_cells_out_of_view_and_moves_cells_in_view() {
-        let config = PerceptionNetConfig {
+    /// A tiny network with an evidence map, for tests.
+    pub(crate) fn tiny_with_evidence() -> PerceptionNetConfig {
+        PerceptionNetConfig {
             channels: vec![4, 8],
             attention_hidden: vec![4],
             belief: 4,
             head_hidden: 4,
             evidence_hidden: 4,
             ..PerceptionNetConfig::default()
-        };
+        }
+    }
+
+    #[test]
+    fn the_evidence_map_keeps_cells_out_of_view_and_moves_cells_in_view() {
+        let config = tiny_with_evidence();
         let device = Device::flex();
         let model = init_model(&config, &device, 3).unwrap();
         let n = ARENA_SIZE;
