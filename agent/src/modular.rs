@@ -125,9 +125,7 @@ impl ModularAgent {
         }
         self.slots.truncate(n);
     }
-}
 
-impl ModularAgent {
     /// With learned perception that asks for it ([`Perception::remember_pushes`]), writes
     /// every push completed since the last step into perception's estimate (the box moved
     /// from the cell the walker pushed it from to the cell the goal named), before anything
@@ -138,9 +136,7 @@ impl ModularAgent {
         };
         for (i, s) in self.slots.iter_mut().enumerate() {
             let stats = instructions.stats(i);
-            if batch.is_first(i) {
-                s.pushes.reset(stats.issued, stats.completed);
-            } else if let Some((from, to)) = s.pushes.completed(stats.completed) {
+            if let Some((from, to)) = s.pushes.step(batch.is_first(i), stats.issued, stats.completed) {
                 p.moved_box(i, from, to);
             }
         }

@@ -250,9 +250,7 @@ pub fn perception_accuracy(
             if acting.remember_pushes {
                 for (i, watch) in pushes.iter_mut().enumerate() {
                     let stats = o.instructions.stats(i);
-                    if o.batch.is_first(i) {
-                        watch.reset(stats.issued, stats.completed);
-                    } else if let Some((from, to)) = watch.completed(stats.completed) {
+                    if let Some((from, to)) = watch.step(o.batch.is_first(i), stats.issued, stats.completed) {
                         perception.moved_box(i, from, to);
                     }
                     // (The classical agent issues before the step that this observes.)

@@ -37,6 +37,16 @@ impl PushWatch {
         }
     }
 
+    /// One step of the slot: at an episode's `first` step a [`PushWatch::reset`], else
+    /// [`PushWatch::completed`]; the push to write, if one is done.
+    pub fn step(&mut self, first: bool, issued: u32, completed: u32) -> Option<(usize, usize)> {
+        if first {
+            self.reset(issued, completed);
+            return None;
+        }
+        self.completed(completed)
+    }
+
     /// Notes the slot's completed count: when it has risen, the watched push (if any) is
     /// done and comes back as (from, to), once. A push that timed out never comes back.
     pub fn completed(&mut self, completed: u32) -> Option<(usize, usize)> {
