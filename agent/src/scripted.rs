@@ -17,8 +17,9 @@ use mujoban_sim::{
 };
 use serde::{Deserialize, Serialize};
 
-/// Gains and limits of [`ScriptedController`].
+/// Gains and limits of [`ScriptedController`]; every field has a default.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct ScriptedConfig {
     /// Position gain: desired speed per metre of remaining distance, 1/s (default 3.0).
     pub k_position: f32,
@@ -42,6 +43,13 @@ pub struct ScriptedConfig {
     /// distance at the current speed, metres (default 0.012). Boxes must end near the centre:
     /// a box more than 0.05 m off a grid line jams on a peg when pushed across it.
     pub push_done: f32,
+    /// Once the ball has backed away from the box (a gap of more than [`BACKED_OFF`]), a push
+    /// whose box is within this distance of its destination is over and the ball retreats,
+    /// metres (default 0: it goes back and pushes on until `push_done`). Without it the push
+    /// phase is latched: whether the ball pushes on or retreats from a box a few centimetres
+    /// short depends on how fast it went at an earlier step, which a learner imitating it
+    /// from pixels cannot see (`models/controller/README.md`, "Stage 8").
+    pub accept_short: f32,
     /// Lowest speed commanded while the box is short of its destination, m/s (default 0.25).
     pub push_min_speed: f32,
     /// Roll command added while pushing, against the box's static friction (default 0.25).
@@ -64,6 +72,7 @@ impl Default for ScriptedConfig {
             k_lateral: 2.0,
             turn_first: 0.5,
             push_done: 0.012,
+            accept_short: 0.0,
             push_min_speed: 0.25,
             push_feedforward: 0.25,
             k_box_lateral: 1.0,
@@ -123,6 +132,9 @@ fn wrap(a: f32) -> f32 {
 /// Distance from the ball centre to a box centre when they touch face-on, metres.
 const CONTACT: f32 = BALL_RADIUS + BOX_HALF_EXTENTS.x;
 
+/// Gap between ball and box, beyond touching, from which the ball has backed off, metres.
+pub const BACKED_OFF: f32 = 0.05;
+
 /// Deceleration of a sliding box, m/s^2: box-ground friction times g.
 const BOX_DECELERATION: f32 = GROUND_FRICTION * 9.81;
 
@@ -152,7 +164,10 @@ impl Controller for ScriptedController {
             let b = Vec2::from_slice(&obs.box_poses[push.box_index][..2]);
             let remaining = (push.to - b).dot(self.axis);
             let speed = v.dot(self.axis).max(0.0);
-            if remaining <= c.push_done + speed * speed / (2.0 * BOX_DECELERATION) {
+            let backed_off = (b - p).dot(self.axis) > CONTACT + BACKED_OFF;
+            if remaining <= c.push_done + speed * speed / (2.0 * BOX_DECELERATION)
+                || (backed_off && remaining <= c.accept_short)
+            {
                 self.phase = Phase::Retreat;
             } else {
                 min_speed = c.push_min_speed;
@@ -220,5 +235,62 @@ impl Controller for ScriptedController {
         for a in action.iter_mut().skip(2) {
             *a = 0.0;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mujoban_sim::instruction::{Instruction, Push};
+    use mujoban_sim::observation::PROPRIO_LEN;
+
+    /// The roll the controller commands at its first step of a push north from (0, 0) into a
+    /// box bound for (0, 1), with the ball at rest at `walker_y` facing north and the box 3 cm
+    /// short of its destination.
+    fn first_roll(config: ScriptedConfig, walker_y: f32) -> f32 {
+        let goal = Goal {
+            instruction: Instruction::North,
+            from_cell: (5, 5),
+            cell: (4, 5),
+            target: Vec2::ZERO,
+            push: Some(Push {
+                box_index: 0,
+                to_cell: (3, 5),
+                to: Vec2::new(0.0, 1.0),
+            }),
+            feasible: true,
+        };
+        let boxes = [[0.0, 0.97, 0.0]];
+        let pose = [0.0, walker_y, std::f32::consts::FRAC_PI_2];
+        let obs = ObsView {
+            proprio: &[0.0; PROPRIO_LEN],
+            pose: &pose,
+            abstract_state: &[],
+            box_poses: &boxes,
+            walker_velocity: &[0.0; 6],
+            egocentric: &[],
+            top_down: &[],
+        };
+        let mut c = ScriptedController::new(config);
+        c.begin(&goal, &obs);
+        let mut action = [0.0; 2];
+        c.act(&goal, &obs, &mut action);
+        action[0]
+    }
+
+    #[test]
+    fn a_box_a_little_short_is_pushed_on_unless_the_ball_backed_off_and_accepts_it() {
+        // Roll -1 drives the ball forwards along its facing (north), +1 backwards.
+        let touching = 0.97 - CONTACT;
+        let backed_off = touching - 0.25;
+        let latched = ScriptedConfig::default();
+        let accepting = ScriptedConfig {
+            accept_short: 0.05,
+            ..latched
+        };
+        assert!(first_roll(latched, touching) < -0.1);
+        assert!(first_roll(latched, backed_off) < -0.1);
+        assert!(first_roll(accepting, touching) < -0.1);
+        assert!(first_roll(accepting, backed_off) > 0.1);
     }
 }

@@ -55,6 +55,7 @@ pub const RECIPES: [Recipe; 3] = [
             "controller-cpu-stage5",
             "controller-cpu-stage6",
             "controller-cpu-stage7",
+            "controller-cpu-stage8",
         ],
         calibrate: true,
     },

@@ -14,7 +14,7 @@ use super::recipe;
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 25] = [
+pub const PRESETS: [(&str, &str); 26] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
@@ -82,6 +82,10 @@ pub const PRESETS: [(&str, &str); 25] = [
     (
         "controller-cpu-stage7",
         include_str!("../../presets/controller-cpu-stage7.toml"),
+    ),
+    (
+        "controller-cpu-stage8",
+        include_str!("../../presets/controller-cpu-stage8.toml"),
     ),
     (
         "controller-cpu-mpo",
@@ -597,6 +601,7 @@ mod tests {
             ("cpu-stage5", "../runs/controller-4/model"),
             ("cpu-stage6", "../runs/controller-5/model"),
             ("cpu-stage7", "../runs/controller-6/model"),
+            ("cpu-stage8", "../runs/controller-7/model"),
             ("cpu-mpo", "../runs/controller-4/model"),
         ] {
             let c = stage(name);
@@ -628,13 +633,24 @@ mod tests {
         assert!(
             stage("cpu-stage6").task.dagger.completion_head_only
                 && stage("cpu-stage7").task.dagger.completion_head_only
-                && !stage("cpu-stage5").task.dagger.completion_head_only,
+                && !stage("cpu-stage5").task.dagger.completion_head_only
+                && !stage("cpu-stage8").task.dagger.completion_head_only,
             "stages 6 and 7 retrain the completion head alone"
         );
         assert_eq!(
             stage("cpu-stage7").task.dagger.teacher_share(0),
             0.0,
             "the student executes every instruction"
+        );
+        assert_eq!(
+            stage("cpu-stage8").task.dagger.teacher.accept_short,
+            0.05,
+            "stage 8's teacher retreats from a box within 5 cm once it has backed off"
+        );
+        assert_eq!(
+            stage("cpu-stage7").task.dagger.teacher,
+            mujoban_agent::scripted::ScriptedConfig::default(),
+            "the stages before use the classical agent's controller as teacher"
         );
         assert_eq!(
             mpo.task.dagger.teacher_share(0),

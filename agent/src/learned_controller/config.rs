@@ -3,6 +3,7 @@
 //! MPO learner that replaces imitation (`[task.mpo]`).
 
 use crate::error::{Error, Result};
+use crate::scripted::ScriptedConfig;
 use mujoban_learn::mpo::MpoConfig;
 use mujoban_sim::TimeLimit;
 use serde::{Deserialize, Serialize};
@@ -56,6 +57,9 @@ pub struct ControllerDaggerConfig {
     pub completion_weight: f32,
     /// The imitation loss on the actions (default `mse`).
     pub imitation_loss: ImitationLoss,
+    /// The scripted teacher's gains and limits (default [`ScriptedConfig::default`], the
+    /// classical agent's controller).
+    pub teacher: ScriptedConfig,
     /// Train the completion head alone (default false): the torso and the policy head keep
     /// `init`'s weights, the completion loss reaches only its head and the action loss is
     /// measured but not stepped. It recalibrates the predictor of an already trained policy:
@@ -98,6 +102,7 @@ impl Default for ControllerDaggerConfig {
             lr: 5e-4,
             completion_weight: 0.5,
             imitation_loss: ImitationLoss::Mse,
+            teacher: ScriptedConfig::default(),
             completion_head_only: false,
             log_every: 25,
             segment_steps: 20_000,

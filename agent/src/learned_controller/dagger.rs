@@ -194,7 +194,7 @@ impl ControllerDagger {
         );
         let slots = (0..config.envs)
             .map(|_| Slot {
-                teacher: ScriptedController::default(),
+                teacher: ScriptedController::new(config.teacher),
                 planner: OraclePlanner::default(),
                 state: vec![0.0; 2 * net_config.lstm_hidden],
                 teacher_drives: true,
