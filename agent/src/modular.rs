@@ -9,7 +9,7 @@
 use crate::agent::{Agent, Needs};
 use crate::controller::Controller;
 use crate::error::Result;
-use crate::perception::{LookAround, Perception, PushWatch};
+use crate::perception::{LookAround, Perception, PushWatch, push_watch};
 use crate::planner::Planner;
 use mujoban_sim::config::ARENA_SIZE;
 use mujoban_sim::glam;
@@ -134,12 +134,8 @@ impl ModularAgent {
         let Some(p) = self.perception.as_mut().filter(|p| p.remember_pushes()) else {
             return;
         };
-        for (i, s) in self.slots.iter_mut().enumerate() {
-            let stats = instructions.stats(i);
-            if let Some((from, to)) = s.pushes.step(batch.is_first(i), stats.issued, stats.completed) {
-                p.moved_box(i, from, to);
-            }
-        }
+        let watches = self.slots.iter_mut().map(|s| &mut s.pushes);
+        push_watch::write_completed(watches, batch, instructions, p);
     }
 }
 

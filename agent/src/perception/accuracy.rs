@@ -13,7 +13,7 @@ use super::geometry::{cells_in_view, hidden_by_walls, walls_of};
 use super::look_around::LookAround;
 use super::module::{Perception, PerceptionActing};
 use super::net::{CELLS, PerceptionNet};
-use super::push_watch::PushWatch;
+use super::push_watch::{self, PushWatch};
 use super::trainer::AccuracyCounts;
 use crate::classical::classical_agent;
 use crate::error::{Error, Result};
@@ -248,13 +248,10 @@ pub fn perception_accuracy(
         let mut failure: Option<Error> = None;
         let mut observer = |o: &Observed<'_>| -> std::result::Result<(), crate::eval::ObserverError> {
             if acting.remember_pushes {
+                push_watch::write_completed(&mut pushes, o.batch, o.instructions, &mut perception);
+                // (The classical agent issues before the step that this observes.)
                 for (i, watch) in pushes.iter_mut().enumerate() {
-                    let stats = o.instructions.stats(i);
-                    if let Some((from, to)) = watch.step(o.batch.is_first(i), stats.issued, stats.completed) {
-                        perception.moved_box(i, from, to);
-                    }
-                    // (The classical agent issues before the step that this observes.)
-                    watch.issued(stats.issued, o.instructions.goal(i));
+                    watch.issued(o.instructions.stats(i).issued, o.instructions.goal(i));
                 }
             }
             if let Err(e) = perception.observe(o.batch) {

@@ -4,8 +4,10 @@
 //!
 //! [`Perception::moved_box`]: super::Perception::moved_box
 
+use super::Perception;
+use mujoban_sim::Batch;
 use mujoban_sim::config::ARENA_SIZE;
-use mujoban_sim::instruction::Goal;
+use mujoban_sim::instruction::{Goal, Instructions};
 
 /// One slot's watch over its pushes (see the module docs).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -53,6 +55,22 @@ impl PushWatch {
         let done = completed > self.completed;
         self.completed = completed;
         if done { self.push.take() } else { None }
+    }
+}
+
+/// Steps slot `i`'s watch (the `i`-th of `watches`) over `batch` and `instructions`, and
+/// writes every push completed since the last step into `perception`'s estimate.
+pub(crate) fn write_completed<'a>(
+    watches: impl IntoIterator<Item = &'a mut PushWatch>,
+    batch: &Batch,
+    instructions: &Instructions,
+    perception: &mut Perception,
+) {
+    for (i, watch) in watches.into_iter().enumerate() {
+        let stats = instructions.stats(i);
+        if let Some((from, to)) = watch.step(batch.is_first(i), stats.issued, stats.completed) {
+            perception.moved_box(i, from, to);
+        }
     }
 }
 
