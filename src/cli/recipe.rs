@@ -44,7 +44,7 @@ pub struct Recipe {
 
 /// The recipes shipped with the program. Each makes the weights shipped under `models/` from
 /// scratch (the models' cards give the figures of the runs that made them).
-pub const RECIPES: [Recipe; 3] = [
+pub const RECIPES: [Recipe; 4] = [
     Recipe {
         name: "controller-cpu",
         stages: &[
@@ -57,6 +57,11 @@ pub const RECIPES: [Recipe; 3] = [
             "controller-cpu-stage7",
             "controller-cpu-stage8",
         ],
+        calibrate: true,
+    },
+    Recipe {
+        name: "controller-fast",
+        stages: &["controller-fast", "controller-fast-stage2"],
         calibrate: true,
     },
     Recipe {

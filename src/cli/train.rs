@@ -14,7 +14,7 @@ use super::recipe;
 
 /// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
 /// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
-pub const PRESETS: [(&str, &str); 26] = [
+pub const PRESETS: [(&str, &str); 28] = [
     ("point-mass", include_str!("../../presets/point-mass.toml")),
     ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
     ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
@@ -86,6 +86,14 @@ pub const PRESETS: [(&str, &str); 26] = [
     (
         "controller-cpu-stage8",
         include_str!("../../presets/controller-cpu-stage8.toml"),
+    ),
+    (
+        "controller-fast",
+        include_str!("../../presets/controller-fast.toml"),
+    ),
+    (
+        "controller-fast-stage2",
+        include_str!("../../presets/controller-fast-stage2.toml"),
     ),
     (
         "controller-cpu-mpo",
@@ -646,6 +654,32 @@ mod tests {
             stage("cpu-stage8").task.dagger.teacher.accept_short,
             0.05,
             "stage 8's teacher retreats from a box within 5 cm once it has backed off"
+        );
+        for name in ["fast", "fast-stage2"] {
+            let c = stage(name);
+            assert_eq!(c.task.net, ct.task.net, "{name} has the cpu recipe's network");
+            assert_eq!(
+                (
+                    c.task.dagger.teacher.accept_short,
+                    c.task.dagger.completion_weight
+                ),
+                (0.05, 2.0),
+                "{name} has the last cpu stage's teacher and completion weight"
+            );
+            assert_eq!(
+                c.task.dagger.imitation_loss,
+                mujoban_agent::learned_controller::config::ImitationLoss::L1
+            );
+            assert_eq!(c.task.dagger.time_limit.steps(), 2400, "{name}: 120 s episodes");
+        }
+        assert_eq!(
+            stage("fast").task.dagger.init,
+            None,
+            "the fast recipe starts from scratch"
+        );
+        assert_eq!(
+            stage("fast-stage2").task.dagger.init.as_deref(),
+            Some(Path::new("../runs/controller-fast/1-controller-fast/model"))
         );
         assert_eq!(
             stage("cpu-stage7").task.dagger.teacher,
