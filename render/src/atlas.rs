@@ -3,7 +3,8 @@
 //!
 //! Views are stacked top to bottom in columns as tall as the adapter allows. At 64 pixels wide
 //! a column's rows are exactly 256 bytes, the copy alignment wgpu requires, so the read-back
-//! needs no padding; lavapipe's 64x64 raster tiles also line up with the views.
+//! needs no padding. Views are drawn one by one into a view-sized tile and copied here
+//! (`renderer.rs`), so a view's place in the atlas never changes its pixels.
 
 use crate::error::{Error, Result};
 

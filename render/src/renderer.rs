@@ -1,9 +1,14 @@
 //! The renderer: many views, one render pass, one submission, one read-back.
 //!
-//! Per batch: the CPU builds one instance list (culled per view), the GPU draws each view into
-//! its tile of an atlas (one viewport and two instanced draws per view: cubes and spheres), one
-//! copy brings the atlas back, and the rows are unpacked into `[B, H, W, 3]` bytes. Every
-//! buffer is kept and reused; nothing is allocated per frame once the batch size is reached.
+//! Per batch: the CPU builds one instance list (culled per view), the GPU draws each view in
+//! its own pass into one view-sized tile (two instanced draws: cubes and spheres) and copies
+//! the tile into the view's place in an atlas, one copy brings the atlas back, and the rows
+//! are unpacked into `[B, H, W, 3]` bytes. Every view is rasterised at the same window
+//! coordinates, so its pixels do not depend on its place in the batch (drawn straight into
+//! the atlas, views further down it differed by a level in the odd pixel, from float
+//! rounding of the offset coordinates, and a learned agent's episode then depended on its
+//! slot). Every buffer is kept and reused; nothing is allocated per frame once the batch size
+//! is reached.
 
 use std::sync::{Arc, Mutex};
 
@@ -47,8 +52,11 @@ impl<'a> View<'a> {
 /// The render target of a batch size: atlas textures, per-view uniforms, read-back buffer.
 struct Target {
     layout: AtlasLayout,
+    /// The atlas the tiles are copied into, read back whole.
     color: wgpu::Texture,
-    color_view: wgpu::TextureView,
+    /// One view's render target (the resolve target with MSAA).
+    tile: wgpu::Texture,
+    tile_view: wgpu::TextureView,
     msaa_view: Option<wgpu::TextureView>,
     depth_view: wgpu::TextureView,
     readback: wgpu::Buffer,
@@ -216,45 +224,42 @@ impl Renderer {
         let t = &self.target;
         let [r, g, b] = self.config.sky_color.map(|c| c as f64);
         let mut encoder = self.gpu.device.create_command_encoder(&Default::default());
-        {
-            let (view, resolve_target, store) = match &t.msaa_view {
-                Some(msaa) => (msaa, Some(&t.color_view), wgpu::StoreOp::Discard),
-                None => (&t.color_view, None, wgpu::StoreOp::Store),
-            };
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("views"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view,
-                    depth_slice: None,
-                    resolve_target,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a: 1.0 }),
-                        store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &t.depth_view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
+        let (view, resolve_target, store) = match &t.msaa_view {
+            Some(msaa) => (msaa, Some(&t.tile_view), wgpu::StoreOp::Discard),
+            None => (&t.tile_view, None, wgpu::StoreOp::Store),
+        };
+        let (w, h) = (self.config.width, self.config.height);
+        let p = &self.pipeline;
+        for (i, draw) in self.batcher.draws.iter().enumerate() {
+            {
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("view"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view,
+                        depth_slice: None,
+                        resolve_target,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a: 1.0 }),
+                            store,
+                        },
+                    })],
+                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: &t.depth_view,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Discard,
+                        }),
+                        stencil_ops: None,
                     }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            let p = &self.pipeline;
-            pass.set_pipeline(&p.pipeline);
-            pass.set_vertex_buffer(0, p.vertices.slice(..));
-            pass.set_vertex_buffer(1, self.instances.slice(..));
-            pass.set_index_buffer(p.indices.slice(..), wgpu::IndexFormat::Uint16);
-            let (w, h) = (self.config.width, self.config.height);
-            for (i, draw) in self.batcher.draws.iter().enumerate() {
-                let (x, y) = t.layout.origin(i);
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_pipeline(&p.pipeline);
+                pass.set_vertex_buffer(0, p.vertices.slice(..));
+                pass.set_vertex_buffer(1, self.instances.slice(..));
+                pass.set_index_buffer(p.indices.slice(..), wgpu::IndexFormat::Uint16);
                 pass.set_bind_group(0, &t.bind_group, &[i as u32 * VIEW_STRIDE]);
-                pass.set_viewport(x as f32, y as f32, w as f32, h as f32, 0.0, 1.0);
-                pass.set_scissor_rect(x, y, w, h);
                 if !draw.cubes.is_empty() {
                     pass.draw_indexed(p.cube.clone(), 0, draw.cubes.clone());
                 }
@@ -262,6 +267,26 @@ impl Renderer {
                     pass.draw_indexed(p.sphere.clone(), p.sphere_base_vertex, draw.spheres.clone());
                 }
             }
+            let (x, y) = t.layout.origin(i);
+            encoder.copy_texture_to_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &t.tile,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
+                wgpu::TexelCopyTextureInfo {
+                    texture: &t.color,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d { x, y, z: 0 },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: 1,
+                },
+            );
         }
         let (atlas_w, _) = t.layout.size();
         let views = self.batcher.draws.len();
@@ -331,15 +356,14 @@ impl Target {
     fn new(gpu: &Gpu, pipeline: &Pipeline, config: &RendererConfig, capacity: usize) -> Result<Target> {
         let layout = AtlasLayout::new(config.width, config.height, capacity, gpu.max_texture_dimension)?;
         let (width, height) = layout.size();
-        let size = wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        };
-        let texture = |label, format, samples, usage| {
+        let texture = |label, size: (u32, u32), format, samples, usage| {
             gpu.device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
-                size,
+                size: wgpu::Extent3d {
+                    width: size.0,
+                    height: size.1,
+                    depth_or_array_layers: 1,
+                },
                 mip_level_count: 1,
                 sample_count: samples,
                 dimension: wgpu::TextureDimension::D2,
@@ -349,17 +373,22 @@ impl Target {
             })
         };
         let attach = wgpu::TextureUsages::RENDER_ATTACHMENT;
-        let color = texture(
-            "atlas",
+        let copy = wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST;
+        let color = texture("atlas", (width, height), Pipeline::COLOR_FORMAT, 1, copy);
+        let view_size = (config.width, config.height);
+        let tile = texture(
+            "tile",
+            view_size,
             Pipeline::COLOR_FORMAT,
             1,
             attach | wgpu::TextureUsages::COPY_SRC,
         );
         let samples = config.msaa_samples;
         let msaa_view = (samples > 1).then(|| {
-            texture("atlas msaa", Pipeline::COLOR_FORMAT, samples, attach).create_view(&Default::default())
+            texture("tile msaa", view_size, Pipeline::COLOR_FORMAT, samples, attach)
+                .create_view(&Default::default())
         });
-        let depth = texture("depth", Pipeline::DEPTH_FORMAT, samples, attach);
+        let depth = texture("depth", view_size, Pipeline::DEPTH_FORMAT, samples, attach);
         let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
             size: layout.padded_bytes_per_row as u64 * height as u64,
@@ -375,8 +404,9 @@ impl Target {
         let bind_group = pipeline.bind_group(gpu, &views, std::mem::size_of::<GpuView>() as u64);
         Ok(Target {
             layout,
-            color_view: color.create_view(&Default::default()),
             color,
+            tile_view: tile.create_view(&Default::default()),
+            tile,
             msaa_view,
             depth_view: depth.create_view(&Default::default()),
             readback,

@@ -3,7 +3,8 @@
 //! one at a time equals stepping them together, the agent built on it drives the pixel
 //! world through the completion predictor, it adds noise only to retries after a timeout, its
 //! completion threshold is calibrated on validation seeds, and an evaluation with it depends on
-//! the seeds and the batch size alone.
+//! the seeds and the batch size alone, and the shipped controller's episodes are the same in a
+//! batch of 1 and a batch of 2.
 
 use mujoban_agent::Controller;
 use mujoban_agent::eval::{EvalConfig, evaluate};
@@ -473,8 +474,7 @@ fn calibration_plays_each_threshold_on_validation_seeds_and_keeps_the_best() {
 
 /// An evaluation with a learned module is a function of the seeds and the batch size: run
 /// twice it gives the same records, and an episode's record does not depend on which
-/// episodes share the batch with it (the README's determinism section; across batch sizes
-/// the network passes round differently, which it says too).
+/// episodes share the batch with it (the README's determinism section).
 #[test]
 #[cfg_attr(
     mujoban_skip_gpu_tests,
@@ -508,4 +508,37 @@ fn a_learned_agents_records_depend_on_the_seeds_and_the_batch_size_alone() {
         two.iter().map(|e| e.instructions[0]).sum::<u32>() >= 2,
         "instructions were issued: {two:?}"
     );
+}
+
+/// The shipped controller's episodes are the same in a batch of 1 and a batch of 2: the
+/// second slot's frames equal the first's (the renderer draws every view at the same window
+/// coordinates). Medium evaluation episode 65 is one the physics turns a one-level pixel
+/// difference into a different run: drawn into the second tile of the atlas it took 1,012
+/// steps instead of 1,014.
+#[test]
+#[cfg_attr(
+    mujoban_skip_gpu_tests,
+    ignore = "needs a graphics adapter (MUJOBAN_SKIP_GPU_TESTS=1)"
+)]
+fn the_shipped_controllers_episodes_do_not_depend_on_the_batch_size() {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/controller");
+    let controller = LearnedController::load(&dir).unwrap();
+    let run = |batch: usize| {
+        let mut agent = controller.clone().into_agent(
+            "true/oracle/learned",
+            Box::new(|| Box::new(OraclePlanner::default())),
+        );
+        let eval = EvalConfig {
+            difficulties: vec![Difficulty::Medium],
+            episodes: 2,
+            seed_offset: 64,
+            batch,
+            time_limit: TimeLimit::from_steps(1200).unwrap(),
+            ..EvalConfig::default()
+        };
+        evaluate(&mut agent, &eval, &|| {}).unwrap().episodes
+    };
+    let (one, two) = (run(1), run(2));
+    assert!(one.iter().all(|e| e.solved), "{one:?}");
+    assert_eq!(one, two, "batch 1 vs batch 2");
 }

@@ -17,20 +17,12 @@ fn scenes(n: u64) -> Vec<Scene> {
         .collect()
 }
 
-/// Views of a batch sit at different places of one atlas, so their window coordinates differ
-/// by whole tiles. On lavapipe a view rendered alone and first in a batch match exactly, and
-/// the same view further down the atlas differs by at most one level in a pixel or two (float
-/// rounding of the offset window coordinates); this allows up to 0.5% of pixels off by more
-/// than 8 levels, for drivers whose snapping moves the odd edge pixel.
+/// Every view is rasterised alone at the same window coordinates, wherever it lands in the
+/// atlas, so a view's pixels equal a single render of it exactly (a pixel agent's episode
+/// must not depend on its slot).
 fn assert_same(batch: &Image, single: &Image, what: &str) {
-    let d = batch.diff(single, 8);
-    if d.max_abs > 0 {
-        eprintln!("{what}: {d:?}");
-    }
-    assert!(
-        d.fraction_over <= 0.005 && d.mean_abs <= 0.5,
-        "{what}: batch and single render differ: {d:?}"
-    );
+    let d = batch.diff(single, 0);
+    assert_eq!(d.max_abs, 0, "{what}: batch and single render differ: {d:?}");
 }
 
 #[test]
