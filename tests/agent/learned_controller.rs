@@ -7,7 +7,7 @@
 //! batch of 1 and a batch of 2.
 
 use mujoban_agent::Controller;
-use mujoban_agent::eval::{EvalConfig, evaluate};
+use mujoban_agent::eval::{EpisodeRecord, EvalConfig, evaluate};
 use mujoban_agent::learned_controller::dataset::Dataset;
 use mujoban_agent::learned_controller::inputs::{FEATURES, IMAGE_BYTES};
 use mujoban_agent::learned_controller::net::SlotState;
@@ -472,6 +472,15 @@ fn calibration_plays_each_threshold_on_validation_seeds_and_keeps_the_best() {
     assert!(calibrate(&controller, &bad, &|| {}, &|| false).is_err());
 }
 
+/// The episode records of `eval` played by `controller` under the oracle planner.
+fn oracle_planner_episodes(controller: &LearnedController, eval: EvalConfig) -> Vec<EpisodeRecord> {
+    let mut agent = controller.clone().into_agent(
+        "true/oracle/learned",
+        Box::new(|| Box::new(OraclePlanner::default())),
+    );
+    evaluate(&mut agent, &eval, &|| {}).unwrap().episodes
+}
+
 /// An evaluation with a learned module is a function of the seeds and the batch size: run
 /// twice it gives the same records, and an episode's record does not depend on which
 /// episodes share the batch with it (the README's determinism section).
@@ -484,18 +493,16 @@ fn a_learned_agents_records_depend_on_the_seeds_and_the_batch_size_alone() {
     // An untrained network with its retry noise: the plumbing is checked, not skill.
     let controller = LearnedController::new(ControllerNet::init(tiny_net(), 7).unwrap());
     let run = |episodes: usize| {
-        let mut agent = controller.clone().into_agent(
-            "true/oracle/learned",
-            Box::new(|| Box::new(OraclePlanner::default())),
-        );
-        let eval = EvalConfig {
-            difficulties: vec![Difficulty::Easy],
-            episodes,
-            batch: 2,
-            time_limit: TimeLimit::from_steps(200).unwrap(),
-            ..EvalConfig::default()
-        };
-        evaluate(&mut agent, &eval, &|| {}).unwrap().episodes
+        oracle_planner_episodes(
+            &controller,
+            EvalConfig {
+                difficulties: vec![Difficulty::Easy],
+                episodes,
+                batch: 2,
+                time_limit: TimeLimit::from_steps(200).unwrap(),
+                ..EvalConfig::default()
+            },
+        )
     };
     let (two, again, three) = (run(2), run(2), run(3));
     assert_eq!(two, again, "the same evaluation twice");
@@ -524,19 +531,17 @@ fn the_shipped_controllers_episodes_do_not_depend_on_the_batch_size() {
     let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/controller");
     let controller = LearnedController::load(&dir).unwrap();
     let run = |batch: usize| {
-        let mut agent = controller.clone().into_agent(
-            "true/oracle/learned",
-            Box::new(|| Box::new(OraclePlanner::default())),
-        );
-        let eval = EvalConfig {
-            difficulties: vec![Difficulty::Medium],
-            episodes: 2,
-            seed_offset: 64,
-            batch,
-            time_limit: TimeLimit::from_steps(1200).unwrap(),
-            ..EvalConfig::default()
-        };
-        evaluate(&mut agent, &eval, &|| {}).unwrap().episodes
+        oracle_planner_episodes(
+            &controller,
+            EvalConfig {
+                difficulties: vec![Difficulty::Medium],
+                episodes: 2,
+                seed_offset: 64,
+                batch,
+                time_limit: TimeLimit::from_steps(1200).unwrap(),
+                ..EvalConfig::default()
+            },
+        )
     };
     let (one, two) = (run(1), run(2));
     assert!(one.iter().all(|e| e.solved), "{one:?}");
