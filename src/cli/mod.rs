@@ -9,6 +9,7 @@ pub mod fidelity;
 pub mod levels;
 pub mod perception;
 pub mod plot;
+pub mod presets;
 pub mod recipe;
 pub mod render;
 pub mod rollout;

@@ -29,7 +29,7 @@ use super::train::{RunConfig, load_config, train_one};
 use super::write_atomic;
 use mujoban_agent::learned_controller::CalibrationConfig;
 
-/// A module's recipe: the presets (names in `train::PRESETS`) that make its shipped weights,
+/// A module's recipe: the presets (names in `presets::PRESETS`) that make its shipped weights,
 /// in order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Recipe {

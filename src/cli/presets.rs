@@ -1,0 +1,106 @@
+//! The run configurations shipped with the program (`presets/*.toml`), compiled in.
+
+/// The presets shipped with the program, by name (`presets/NAME.toml`). A module's presets
+/// are named `MODULE-PRESET` (`planner-cpu`), chosen by `mujoban train MODULE --preset PRESET`.
+pub const PRESETS: [(&str, &str); 28] = [
+    ("point-mass", include_str!("../../presets/point-mass.toml")),
+    ("sokoban-easy", include_str!("../../presets/sokoban-easy.toml")),
+    ("planner-cpu", include_str!("../../presets/planner-cpu.toml")),
+    (
+        "planner-cpu-mpo",
+        include_str!("../../presets/planner-cpu-mpo.toml"),
+    ),
+    (
+        "planner-cpu-dead",
+        include_str!("../../presets/planner-cpu-dead.toml"),
+    ),
+    (
+        "planner-cpu-dead-2",
+        include_str!("../../presets/planner-cpu-dead-2.toml"),
+    ),
+    (
+        "planner-cpu-dead-3",
+        include_str!("../../presets/planner-cpu-dead-3.toml"),
+    ),
+    (
+        "planner-cpu-dead-4",
+        include_str!("../../presets/planner-cpu-dead-4.toml"),
+    ),
+    (
+        "planner-cpu-dead-5",
+        include_str!("../../presets/planner-cpu-dead-5.toml"),
+    ),
+    (
+        "planner-cpu-wide",
+        include_str!("../../presets/planner-cpu-wide.toml"),
+    ),
+    (
+        "planner-cpu-dead-weight",
+        include_str!("../../presets/planner-cpu-dead-weight.toml"),
+    ),
+    (
+        "planner-cpu-stage2",
+        include_str!("../../presets/planner-cpu-stage2.toml"),
+    ),
+    ("planner-paper", include_str!("../../presets/planner-paper.toml")),
+    (
+        "controller-cpu",
+        include_str!("../../presets/controller-cpu.toml"),
+    ),
+    (
+        "controller-cpu-stage2",
+        include_str!("../../presets/controller-cpu-stage2.toml"),
+    ),
+    (
+        "controller-cpu-stage3",
+        include_str!("../../presets/controller-cpu-stage3.toml"),
+    ),
+    (
+        "controller-cpu-stage4",
+        include_str!("../../presets/controller-cpu-stage4.toml"),
+    ),
+    (
+        "controller-cpu-stage5",
+        include_str!("../../presets/controller-cpu-stage5.toml"),
+    ),
+    (
+        "controller-cpu-stage6",
+        include_str!("../../presets/controller-cpu-stage6.toml"),
+    ),
+    (
+        "controller-cpu-stage7",
+        include_str!("../../presets/controller-cpu-stage7.toml"),
+    ),
+    (
+        "controller-cpu-stage8",
+        include_str!("../../presets/controller-cpu-stage8.toml"),
+    ),
+    (
+        "controller-fast",
+        include_str!("../../presets/controller-fast.toml"),
+    ),
+    (
+        "controller-fast-stage2",
+        include_str!("../../presets/controller-fast-stage2.toml"),
+    ),
+    (
+        "controller-cpu-mpo",
+        include_str!("../../presets/controller-cpu-mpo.toml"),
+    ),
+    (
+        "controller-paper",
+        include_str!("../../presets/controller-paper.toml"),
+    ),
+    (
+        "perception-cpu",
+        include_str!("../../presets/perception-cpu.toml"),
+    ),
+    (
+        "perception-cpu-stage2",
+        include_str!("../../presets/perception-cpu-stage2.toml"),
+    ),
+    (
+        "perception-cpu-occlusion",
+        include_str!("../../presets/perception-cpu-occlusion.toml"),
+    ),
+];
