@@ -247,10 +247,17 @@ fn mpo_fine_tuning_resumed_at_a_segment_boundary_equals_the_uninterrupted_run() 
     }
     let last = lines.last().unwrap();
     assert!(last.learner_steps > tiny_mpo().critic_warmup + 5, "{last:?}");
-    for m in [Metric::KlMean, Metric::Temperature, Metric::QMean] {
+    for m in [
+        Metric::KlMean,
+        Metric::Temperature,
+        Metric::QMean,
+        Metric::TeacherCosine,
+    ] {
         let v = last.values.get(&m).copied().unwrap_or(f64::NAN);
         assert!(v.is_finite(), "{m:?} = {v} after the warm-up");
     }
+    let cosine = last.values[&Metric::TeacherCosine];
+    assert!((-1.0..=1.0).contains(&cosine), "a mean cosine: {cosine}");
     assert!(whole.counters().learner_steps > 0);
 }
 

@@ -224,6 +224,21 @@ pub struct ControllerMpoConfig {
     /// shared ResNet-LSTM torso (default false). The torso then learns from the completion
     /// loss alone, so fine-tuning the policy cannot move the completion predictor's inputs.
     pub policy_head_only: bool,
+    /// Whether the critic's state input also holds the target network's mean action at the
+    /// row (default false). The executed action is the mean plus noise, and the mean is the
+    /// network's summary of what it sees (images and memory included, which the privileged
+    /// inputs lack); a critic that does not read it learns from the action how good the
+    /// situation is (braking precedes a completion, so braking scores high) rather than what
+    /// the action changes. Given the mean, what the action adds is the exploration noise,
+    /// whose effect on the return is causal.
+    pub critic_reads_mean: bool,
+    /// Whether the temperature stays at `mpo.init_temperature` (default false: its dual keeps
+    /// the E-step's KL at `mpo.epsilon`). Held fixed, the E-step's weights tilt only as far
+    /// as the critic's Q differences between the sampled actions reach, in units of the
+    /// temperature; adapted, the dual shrinks the temperature until they tilt by `epsilon`
+    /// however small the differences, so the policy moves the same distance along whatever
+    /// the critic's ranking is, noise included.
+    pub fixed_temperature: bool,
 }
 
 impl Default for ControllerMpoConfig {
@@ -240,6 +255,8 @@ impl Default for ControllerMpoConfig {
             critic_warmup: 500,
             imitation_weight: 0.0,
             policy_head_only: false,
+            critic_reads_mean: false,
+            fixed_temperature: false,
         }
     }
 }

@@ -8,7 +8,9 @@
 //! network's mean) and scores the samples with the target critic; the M-step fits the online
 //! mean under the mean-KL bound. Rows scored: those where an action was taken and the
 //! instruction was not yet complete (the holding steps after a completion earn nothing more,
-//! so they carry no signal for the policy).
+//! so they carry no signal for the policy). With `critic_reads_mean` the critic's state input
+//! also holds the target network's mean at the row, for the critic's training, its bootstrap
+//! and the E-step alike.
 //!
 //! The learner owns the critic, both targets, the duals and their optimisers; the network and
 //! its optimiser stay with the trainer, which adds this module's loss to its completion loss.
@@ -120,6 +122,33 @@ pub(crate) fn nstep_targets(
     (y, mask)
 }
 
+/// The mean over states of the cosine between the E-step's improvement, `sum_j w_j a_j - mu'`
+/// (`weights` `[M, K]` over the `M` samples `actions` `[M, K, 2]` of each of `K` states), and
+/// the teacher's correction `labels - mu'` (`target_mean`, `labels`: `[K, 2]`). States where
+/// either vector is zero count as 0.
+fn teacher_cosine(weights: Tensor<2>, actions: Tensor<3>, target_mean: Tensor<2>, labels: Tensor<2>) -> f64 {
+    let [m, k] = weights.dims();
+    let improved: Tensor<2> = (weights.reshape([m, k, 1]) * actions)
+        .sum_dim(0)
+        .reshape([k, ACTIONS]);
+    let step = (improved - target_mean.clone()).into_data().try_to_vec::<f32>();
+    let fix = (labels - target_mean).into_data().try_to_vec::<f32>();
+    let (Ok(step), Ok(fix)) = (step, fix) else {
+        return 0.0;
+    };
+    let total: f64 = step
+        .chunks(ACTIONS)
+        .zip(fix.chunks(ACTIONS))
+        .map(|(a, b)| {
+            let dot: f32 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+            let norm = |v: &[f32]| v.iter().map(|x| x * x).sum::<f32>().sqrt();
+            let denom = norm(a) * norm(b);
+            if denom > 0.0 { (dot / denom) as f64 } else { 0.0 }
+        })
+        .sum();
+    total / k.max(1) as f64
+}
+
 impl ControllerMpo {
     /// A learner whose targets start as copies of `model` and a fresh critic drawn from
     /// `seed`; `std` is the policy's fixed standard deviation.
@@ -131,10 +160,11 @@ impl ControllerMpo {
         device: &Device,
     ) -> Result<ControllerMpo> {
         config.validate()?;
+        let state_len = CRITIC_FEATURES + if config.critic_reads_mean { ACTIONS } else { 0 };
         let critic = seeded_init(
             device,
             seed ^ 0x00c4_171c,
-            || Critic::new(CRITIC_FEATURES, ACTIONS, &config.critic_hidden, true, device),
+            || Critic::new(state_len, ACTIONS, &config.critic_hidden, true, device),
             |c, touch| c.visit(touch),
         )?;
         Ok(ControllerMpo {
@@ -180,6 +210,11 @@ impl ControllerMpo {
             .reshape([rows, ACTIONS])
             .detach();
         let critic_in = matrix(&w.critic, rows, CRITIC_FEATURES, &dev)?;
+        let critic_in = if self.config.critic_reads_mean {
+            Tensor::cat(vec![critic_in, target_mean.clone()], 1)
+        } else {
+            critic_in
+        };
 
         // Critic: n-step targets bootstrapped by mean_j Q'(s, a_j), a_j ~ pi'(.|s).
         let samples = self.gaussian(target_mean.clone()).sample(m, rng);
@@ -228,13 +263,14 @@ impl ControllerMpo {
             };
             let online = self.gaussian(online_mean);
             let actions = target.sample(m, rng);
-            let q = self
-                .target_critic
-                .q_of_samples(critic_in.select(0, idx), actions.clone(), bounds);
-            let (mpo, _) = continuous_loss(
+            let q =
+                self.target_critic
+                    .q_of_samples(critic_in.select(0, idx.clone()), actions.clone(), bounds);
+            let target_mean = target.mean.clone();
+            let (mpo, weights) = continuous_loss(
                 ContinuousInputs {
                     q,
-                    actions,
+                    actions: actions.clone(),
                     online,
                     target,
                 },
@@ -243,6 +279,9 @@ impl ControllerMpo {
             );
             total = total + mpo.total;
             metrics.extend(mpo.stats.metrics());
+            let labels = matrix(&w.actions, rows, ACTIONS, &dev)?.select(0, idx);
+            let cosine = teacher_cosine(weights, actions, target_mean, labels);
+            metrics.push((Metric::TeacherCosine, cosine));
         }
         Ok(MpoStep { total, metrics })
     }
@@ -266,6 +305,9 @@ impl ControllerMpo {
         if !self.policy_learns() {
             let _ = g_duals.remove::<1>(self.duals.alpha_mean.id);
             let _ = g_duals.remove::<1>(self.duals.alpha_std.id);
+        }
+        if self.config.fixed_temperature {
+            let _ = g_duals.remove::<1>(self.duals.temperature.id);
         }
         self.duals = self
             .dual_opt
@@ -359,6 +401,22 @@ mod tests {
         for (got, want) in y.iter().zip(want) {
             assert!((got - want).abs() < 1e-6, "targets {y:?}");
         }
+    }
+
+    #[test]
+    fn teacher_cosine_is_the_mean_cosine_of_the_improvement_and_the_correction() {
+        let dev = Device::flex();
+        // Two states, two samples each; state 0 puts all weight on sample 1, state 1 half
+        // on each (no improvement: counts 0). Target means (0, 0) and (1, 1).
+        let weights = Tensor::<2>::from_floats([[0.0, 0.5], [1.0, 0.5]], &dev);
+        let actions = Tensor::<3>::from_floats([[[9.0, 9.0], [0.5, 1.0]], [[0.2, 0.0], [1.5, 1.0]]], &dev);
+        let mean = Tensor::<2>::from_floats([[0.0, 0.0], [1.0, 1.0]], &dev);
+        let along = Tensor::<2>::from_floats([[0.4, 0.0], [2.0, 1.0]], &dev);
+        let against = Tensor::<2>::from_floats([[-1.0, 0.0], [2.0, 1.0]], &dev);
+        let with = teacher_cosine(weights.clone(), actions.clone(), mean.clone(), along);
+        let opposed = teacher_cosine(weights, actions, mean, against);
+        assert!((with - 0.5).abs() < 1e-6, "{with}");
+        assert!((opposed + 0.5).abs() < 1e-6, "{opposed}");
     }
 
     #[test]

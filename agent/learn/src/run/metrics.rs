@@ -54,6 +54,11 @@ pub enum Metric {
     LossImitation,
     /// Share of labelled states where the policy's greedy action is one the teacher names.
     TeacherAgreement,
+    /// Continuous MPO beside a teacher: the cosine between the E-step's improvement (the
+    /// weighted mean of the sampled actions minus the target's mean) and the teacher's
+    /// correction (its label minus the target's mean), averaged over states. Positive where
+    /// the critic ranks actions the way the teacher does.
+    TeacherCosine,
     /// Share of actor steps on which the teacher's action was executed (DAgger's beta).
     TeacherShare,
     /// Share of finished training episodes that ended in a deadlock (no solution left).
@@ -92,7 +97,7 @@ pub enum Metric {
 
 impl Metric {
     /// Every metric, in the order plots draw them.
-    pub const ALL: [Metric; 38] = [
+    pub const ALL: [Metric; 39] = [
         Metric::EpisodeReturn,
         Metric::EpisodeLength,
         Metric::Success,
@@ -115,6 +120,7 @@ impl Metric {
         Metric::LearnerStepsPerS,
         Metric::LossImitation,
         Metric::TeacherAgreement,
+        Metric::TeacherCosine,
         Metric::TeacherShare,
         Metric::Deadlock,
         Metric::LossDead,
@@ -158,6 +164,7 @@ impl Metric {
             Metric::LearnerStepsPerS => "learner_steps_per_s",
             Metric::LossImitation => "loss_imitation",
             Metric::TeacherAgreement => "teacher_agreement",
+            Metric::TeacherCosine => "teacher_cosine",
             Metric::TeacherShare => "teacher_share",
             Metric::Deadlock => "deadlock",
             Metric::LossDead => "loss_dead",
