@@ -225,12 +225,11 @@ pub struct ControllerMpoConfig {
     /// loss alone, so fine-tuning the policy cannot move the completion predictor's inputs.
     pub policy_head_only: bool,
     /// Whether the critic's state input also holds the target network's mean action at the
-    /// row (default false). The executed action is the mean plus noise, and the mean is the
-    /// network's summary of what it sees (images and memory included, which the privileged
-    /// inputs lack); a critic that does not read it learns from the action how good the
-    /// situation is (braking precedes a completion, so braking scores high) rather than what
-    /// the action changes. Given the mean, what the action adds is the exploration noise,
-    /// whose effect on the return is causal.
+    /// row (default false). The idea: the executed action is the mean plus noise, and the
+    /// mean summarises what the network sees (images and memory, which the privileged inputs
+    /// lack), so a critic without it might learn from the action how good the situation is
+    /// rather than what the action changes. Measured, it made MPO more harmful, not less
+    /// (`models/controller/mpo-trial/README.md`, 2026-12-25); kept for those runs' configs.
     pub critic_reads_mean: bool,
     /// Whether the temperature stays at `mpo.init_temperature` (default false: its dual keeps
     /// the E-step's KL at `mpo.epsilon`). Held fixed, the E-step's weights tilt only as far

@@ -131,11 +131,9 @@ fn teacher_cosine(weights: Tensor<2>, actions: Tensor<3>, target_mean: Tensor<2>
     let improved: Tensor<2> = (weights.reshape([m, k, 1]) * actions)
         .sum_dim(0)
         .reshape([k, ACTIONS]);
-    let step = (improved - target_mean.clone()).into_data().try_to_vec::<f32>();
-    let fix = (labels - target_mean).into_data().try_to_vec::<f32>();
-    let (Ok(step), Ok(fix)) = (step, fix) else {
-        return 0.0;
-    };
+    let floats = |t: Tensor<2>| t.into_data().try_to_vec::<f32>().expect("float values");
+    let step = floats(improved - target_mean.clone());
+    let fix = floats(labels - target_mean);
     let total: f64 = step
         .chunks(ACTIONS)
         .zip(fix.chunks(ACTIONS))
